@@ -1,0 +1,32 @@
+# The two set-up commands of README.md:
+#   make figures   -> creates .venv from environment.lock if missing, runs the default study (snakemake -j2)
+#   make test      -> creates .venv from environment.lock if missing, runs the test suite
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+JOBS   ?= 2
+
+.PHONY: figures test bench lock clean-venv
+
+$(BIN)/silostudy: environment.lock pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --require-hashes --no-deps -r environment.lock
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $@
+
+figures: $(BIN)/silostudy
+	$(BIN)/snakemake -j$(JOBS) --configfile config/config.yaml
+
+test: $(BIN)/silostudy
+	$(BIN)/python -m pytest -q
+
+bench: $(BIN)/silostudy
+	$(BIN)/silostudy bench --json
+
+# Regenerate environment.lock from requirements.in (needs uv: pip install uv).
+lock:
+	uv pip compile requirements.in --generate-hashes --python-version 3.11 \
+	    --python-platform x86_64-manylinux_2_28 --no-header -o environment.lock
+
+clean-venv:
+	rm -rf $(VENV)

@@ -1,0 +1,98 @@
+"""Hertz-Mindlin contact law with tangential history truncated at Coulomb (Numba kernels).
+
+One function, `hertz_mindlin`, serves grain-grain and grain-wall contacts. It sees scalars only and
+returns a tuple, so it inlines into the pair and wall loops without allocation.
+
+Conventions: `n` is the unit normal pointing from the partner (grain j or the wall) towards grain i;
+`overlap` delta > 0; `(vx, vy, vz)` is the velocity of i relative to the partner at the contact point;
+the returned force acts on i. The tangential spring `xi` is the accumulated relative tangential
+displacement of i with respect to the partner (m), kept in the current tangent plane.
+
+    k_n = 4/3 Y* sqrt(R* delta)       S_n = 2 Y* sqrt(R* delta)       gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*)
+    k_t = 8 G* sqrt(R* delta) = S_t   gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
+    F_n = max(0, k_n delta - gamma_n v_n) n,   F_t = -(k_t xi + gamma_t v_t),   |F_t| <= mu |F_n|
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+SQRT_5_6 = math.sqrt(5.0 / 6.0)
+
+
+@njit(cache=True, inline="always")
+def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
+                  vx, vy, vz, xix, xiy, xiz, dt):
+    """Force on grain i and the updated tangential spring of one contact.
+
+    Returns (fx, fy, fz, xix, xiy, xiz, dissipated) with `dissipated` the energy (J) taken out of
+    the contact during this step by viscous damping and Coulomb sliding.
+    """
+    sqrt_rd = math.sqrt(r_eff * overlap)
+    k_n = 4.0 / 3.0 * y_eff * sqrt_rd
+    s_n = 2.0 * y_eff * sqrt_rd
+    k_t = 8.0 * g_eff * sqrt_rd
+    gamma_n = -2.0 * SQRT_5_6 * beta * math.sqrt(s_n * m_eff)
+    gamma_t = -2.0 * SQRT_5_6 * beta * math.sqrt(k_t * m_eff)
+
+    v_n = vx * nx + vy * ny + vz * nz
+    f_n = k_n * overlap - gamma_n * v_n
+    dissipated = 0.0
+    if f_n < 0.0:
+        f_n = 0.0
+    else:
+        dissipated += gamma_n * v_n * v_n * dt
+
+    # tangential relative velocity
+    tx = vx - v_n * nx
+    ty = vy - v_n * ny
+    tz = vz - v_n * nz
+
+    # rotate the stored spring onto the current tangent plane, keeping its length
+    xi_n = xix * nx + xiy * ny + xiz * nz
+    old2 = xix * xix + xiy * xiy + xiz * xiz
+    xix -= xi_n * nx
+    xiy -= xi_n * ny
+    xiz -= xi_n * nz
+    new2 = xix * xix + xiy * xiy + xiz * xiz
+    if new2 > 0.0:
+        scale = math.sqrt(old2 / new2)
+        xix *= scale
+        xiy *= scale
+        xiz *= scale
+    xix += tx * dt
+    xiy += ty * dt
+    xiz += tz * dt
+
+    fx = -(k_t * xix + gamma_t * tx)
+    fy = -(k_t * xiy + gamma_t * ty)
+    fz = -(k_t * xiz + gamma_t * tz)
+    ft2 = fx * fx + fy * fy + fz * fz
+    f_coulomb = mu * f_n
+    if ft2 > f_coulomb * f_coulomb:
+        # sliding: cap the force at the Coulomb limit and truncate the spring to match
+        ratio = f_coulomb / math.sqrt(ft2) if ft2 > 0.0 else 0.0
+        fx *= ratio
+        fy *= ratio
+        fz *= ratio
+        if k_t > 0.0:
+            xix = -(fx + gamma_t * tx) / k_t
+            xiy = -(fy + gamma_t * ty) / k_t
+            xiz = -(fz + gamma_t * tz) / k_t
+        kept2 = xix * xix + xiy * xiy + xiz * xiz
+        # work fed into the contact by the slip, less what the spring kept
+        dissipated += -(fx * tx + fy * ty + fz * tz) * dt - 0.5 * k_t * (kept2 - old2)
+    else:
+        dissipated += gamma_t * (tx * tx + ty * ty + tz * tz) * dt
+
+    return (f_n * nx + fx, f_n * ny + fy, f_n * nz + fz, xix, xiy, xiz, dissipated)
+
+
+@njit(cache=True, inline="always")
+def elastic_energy(overlap, r_eff, y_eff, g_eff, xix, xiy, xiz):
+    """Energy (J) stored in one contact: Hertz normal 8/15 Y* sqrt(R*) delta^(5/2) plus 1/2 k_t xi^2."""
+    sqrt_rd = math.sqrt(r_eff * overlap)
+    k_t = 8.0 * g_eff * sqrt_rd
+    return 8.0 / 15.0 * y_eff * sqrt_rd * overlap * overlap + 0.5 * k_t * (
+        xix * xix + xiy * xiy + xiz * xiz)

@@ -1,0 +1,238 @@
+"""The engine: owns the grain state and time, drives the kernels (plain Python).
+
+State is a set of flat arrays (structure of arrays, float64). At every neighbour-list rebuild the
+grains are re-sorted by cell (memory locality), grains below the sink plane are dropped (they stop
+costing work) and the tangential springs are carried over to the new list. `ids` maps each row to
+the grain's original index, so outputs are always reported in the original order.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .neighbours import build_pairs, build_reverse, carry_history, cell_sort
+from .pairs import pair_elastic_energy
+from .stepper import advance, compute_forces
+from .walls import WallSet, wall_elastic_energy, wall_max_overlap
+
+#: per-grain arrays that travel together through sorting and removal
+GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
+                "inv_mass", "inv_inertia", "ids", "wall_xi", "dissipated", "quat")
+#: the neighbour list and its aligned arrays
+PAIR_FIELDS = ("row_start", "partner", "rev_start", "rev_pair", "pair_xi")
+
+
+@dataclass(frozen=True)
+class ContactParameters:
+    """Scalars of the contact law: Y*, G* (Pa), beta (from e), mu."""
+
+    y_eff: float
+    g_eff: float
+    beta: float
+    mu: float
+
+
+class Engine:
+    """A DEM system of spheres with walls, advanced with a fixed time step `dt` (s)."""
+
+    def __init__(self, pos, radius, density, contact: ContactParameters, walls: WallSet,
+                 dt: float, gravity=(0.0, 0.0, -9.81), vel=None, omega=None,
+                 skin: float | None = None, sink_z: float | None = None,
+                 orientations: bool = False) -> None:
+        pos = np.array(pos, dtype=np.float64).reshape(-1, 3)
+        n = pos.shape[0]
+        radius = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,)).copy()
+        mass = density * 4.0 / 3.0 * math.pi * radius ** 3
+        self.contact = contact
+        self.dt = float(dt)
+        self.gravity = tuple(float(g) for g in gravity)
+        self.walls = walls
+        (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
+         self.wall_omega) = walls.arrays()
+        nw = len(walls)
+        self.skin = float(skin) if skin is not None else 0.5 * float(radius.max(initial=0.0))
+        self.sink_z = sink_z
+        self.n_total = n
+        self.total_mass = float(mass.sum())
+        self.step_count = 0
+        self.rebuilds = 0
+        self.dissipated_removed = 0.0
+        self.removed_ids: list[int] = []
+        g = {}
+        g["pos"] = pos
+        g["vel"] = np.zeros((n, 3)) if vel is None else np.array(vel, dtype=np.float64).reshape(n, 3)
+        g["omega"] = np.zeros((n, 3)) if omega is None else np.array(omega, dtype=np.float64).reshape(n, 3)
+        g["vpred"] = g["vel"].copy()
+        g["wpred"] = g["omega"].copy()
+        g["force"] = np.zeros((n, 3))
+        g["torque"] = np.zeros((n, 3))
+        g["radius"] = radius
+        g["mass"] = mass
+        g["inv_mass"] = 1.0 / mass
+        g["inv_inertia"] = 1.0 / (0.4 * mass * radius ** 2)
+        g["ids"] = np.arange(n, dtype=np.int64)
+        g["wall_xi"] = np.zeros((n, nw, 3))
+        g["dissipated"] = np.zeros(n)
+        g["quat"] = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)) if orientations else np.zeros((0, 4))
+        self.g = g
+        self.row_start = np.zeros(n + 1, dtype=np.int64)
+        self.partner = np.zeros(0, dtype=np.int64)
+        self.pair_xi = np.zeros((0, 3))
+        self._rebuild()
+        self._forces()
+
+    # ---------------------------------------------------------------- state access
+    @property
+    def n(self) -> int:
+        """Number of grains still in the system."""
+        return self.g["pos"].shape[0]
+
+    @property
+    def time(self) -> float:
+        """Simulated time in s."""
+        return self.step_count * self.dt
+
+    def __getattr__(self, name):
+        g = self.__dict__.get("g")
+        if g is not None and name in g:
+            return g[name]
+        raise AttributeError(name)
+
+    def set_wall_omega(self, index: int, omega: float) -> None:
+        """Set the angular speed (rad/s) of wall `index` about its axis."""
+        self.wall_omega[index] = omega
+
+    def replace_walls(self, walls: WallSet) -> None:
+        """Swap in a new set of walls with the same count (springs kept) or another (springs reset)."""
+        arrays = walls.arrays()
+        if len(walls) != len(self.walls):
+            self.g["wall_xi"] = np.zeros((self.n, len(walls), 3))
+        self.walls = walls
+        (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
+         self.wall_omega) = arrays
+
+    # ---------------------------------------------------------------- kernels
+    def _rebuild(self) -> None:
+        g = self.g
+        keep = None
+        if self.sink_z is not None:
+            below = g["pos"][:, 2] < self.sink_z
+            if below.any():
+                self.removed_ids.extend(g["ids"][below].tolist())
+                self.dissipated_removed += float(g["dissipated"][below].sum())
+                keep = np.nonzero(~below)[0]
+        pos = g["pos"] if keep is None else g["pos"][keep]
+        cell = 2.0 * float(g["radius"].max(initial=0.0)) + self.skin
+        order, cell_of, cell_start, _origin, dims = cell_sort(pos, max(cell, 1e-12))
+        full = order if keep is None else keep[order]
+        n_old = self.n
+        for name in GRAIN_FIELDS:
+            if g[name].shape[0] == n_old:
+                g[name] = np.ascontiguousarray(g[name][full])
+        row_start, partner = build_pairs(g["pos"], g["radius"], self.skin, cell_of, cell_start, dims)
+        self.pair_xi = carry_history(full, row_start, partner, self.row_start, self.partner,
+                                     self.pair_xi)
+        self.row_start, self.partner = row_start, partner
+        self.rev_start, self.rev_pair = build_reverse(row_start, partner, self.n)
+        npair = partner.shape[0]
+        self.pair_force = np.zeros((npair, 3))
+        self.pair_q = np.zeros((npair, 3))
+        self.pair_half = np.full(npair, -1.0)
+        self.pos_build = g["pos"].copy()
+        self.rebuilds += 1
+
+    def _forces(self) -> None:
+        g = self.g
+        c = self.contact
+        compute_forces(self.dt, *self.gravity, c.y_eff, c.g_eff, c.beta, c.mu,
+                       g["pos"], g["vpred"], g["wpred"], g["force"], g["torque"], g["radius"],
+                       g["mass"], self.row_start, self.partner, self.rev_start, self.rev_pair,
+                       self.pair_xi, self.pair_force, self.pair_q, self.pair_half,
+                       self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in,
+                       self.wall_r_out, self.wall_omega, g["wall_xi"], g["dissipated"])
+
+    def run(self, nsteps: int) -> None:
+        """Advance by exactly `nsteps` steps (rebuilding the neighbour list whenever needed)."""
+        g = self.g
+        c = self.contact
+        limit2 = (0.5 * self.skin) ** 2
+        remaining = int(nsteps)
+        start_mid = False
+        while remaining > 0 or start_mid:
+            done, need = advance(
+                max(remaining, 1), start_mid, self.dt, *self.gravity, c.y_eff, c.g_eff, c.beta,
+                c.mu, limit2, g["pos"], g["vel"], g["omega"], g["vpred"], g["wpred"], g["force"],
+                g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
+                self.pos_build, self.row_start, self.partner, self.rev_start, self.rev_pair,
+                self.pair_xi, self.pair_force, self.pair_q, self.pair_half, self.wall_kind,
+                self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
+                self.wall_omega, g["wall_xi"], g["dissipated"], g["quat"])
+            self.step_count += done
+            remaining -= done
+            start_mid = bool(need)
+            if need:
+                self._rebuild()
+                g = self.g
+
+    # ---------------------------------------------------------------- observables
+    def full_step_omega(self) -> np.ndarray:
+        """Angular velocity (rad/s) at the current full step: w(t-dt/2) + dt/2 T(t)/I."""
+        g = self.g
+        return g["omega"] + 0.5 * self.dt * g["torque"] * g["inv_inertia"][:, None]
+
+    def energies(self) -> dict[str, float]:
+        """Kinetic (translational, rotational), elastic, gravitational potential, dissipated (J)."""
+        g = self.g
+        c = self.contact
+        w = self.full_step_omega()
+        kin = 0.5 * float(np.sum(g["mass"][:, None] * g["vel"] ** 2))
+        rot = 0.5 * float(np.sum(w ** 2 / g["inv_inertia"][:, None]))
+        el = pair_elastic_energy(g["pos"], g["radius"], self.row_start, self.partner,
+                                 self.pair_xi, c.y_eff, c.g_eff)
+        el += wall_elastic_energy(g["pos"], g["radius"], self.wall_kind, self.wall_point,
+                                  self.wall_normal, self.wall_r_in, self.wall_r_out, g["wall_xi"],
+                                  c.y_eff, c.g_eff)
+        gvec = np.asarray(self.gravity)
+        pot = -float(np.sum(g["mass"] * (g["pos"] @ gvec)))
+        diss = float(g["dissipated"].sum()) + self.dissipated_removed
+        return {"kinetic_translational": kin, "kinetic_rotational": rot, "elastic": el,
+                "potential": pot, "dissipated": diss}
+
+    def max_overlap(self) -> float:
+        """Largest grain-grain or grain-wall overlap (m) at the current positions."""
+        h = self.pair_half
+        pairs = float(2.0 * h.max()) if h.size else 0.0
+        g = self.g
+        walls = wall_max_overlap(g["pos"], g["radius"], self.wall_kind, self.wall_point,
+                                 self.wall_normal, self.wall_r_in, self.wall_r_out)
+        return max(pairs, walls)
+
+    def by_id(self, name: str, fill: float = np.nan) -> np.ndarray:
+        """A per-grain array in original grain order; removed grains get `fill`."""
+        a = self.g[name] if name != "omega_full" else self.full_step_omega()
+        out = np.full((self.n_total,) + a.shape[1:], fill, dtype=np.float64)
+        out[self.g["ids"]] = a
+        return out
+
+    # ---------------------------------------------------------------- checkpoints
+    def state(self) -> dict[str, np.ndarray]:
+        """Every array and counter needed to continue this run bit for bit."""
+        s = {f"g_{k}": v for k, v in self.g.items()}
+        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_q", "pair_half", "wall_omega"):
+            s[k] = getattr(self, k)
+        s["removed_ids"] = np.asarray(self.removed_ids, dtype=np.int64)
+        s["scalars"] = np.array([self.step_count, self.rebuilds, self.dissipated_removed],
+                                dtype=np.float64)
+        return s
+
+    def restore(self, s: dict[str, np.ndarray]) -> None:
+        """Load a state written by `state()` (arrays are copied)."""
+        for k in list(self.g):
+            self.g[k] = np.array(s[f"g_{k}"])
+        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_q", "pair_half", "wall_omega"):
+            setattr(self, k, np.array(s[k]))
+        self.removed_ids = [int(i) for i in s["removed_ids"]]
+        step, rebuilds, diss = s["scalars"]
+        self.step_count, self.rebuilds, self.dissipated_removed = int(step), int(rebuilds), float(diss)

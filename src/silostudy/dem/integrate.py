@@ -1,0 +1,76 @@
+"""Time integration (Numba kernels): velocity Verlet for translation, Fincham leap-frog for rotation.
+
+One step from t to t + dt, per grain:
+
+    drift:  v(t+dt/2) = v(t) + dt/2 F(t)/m;   x(t+dt) = x(t) + dt v(t+dt/2)
+            w(t+dt/2) = w(t-dt/2) + dt T(t)/I                       (leap-frog on angular velocity)
+            predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m,  w(t+dt) = w(t+dt/2) + dt/2 T(t)/I
+            (velocity-dependent contact forces at t + dt use these predictions)
+    forces: F(t+dt), T(t+dt) from x(t+dt) and the predicted velocities
+    kick:   v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m
+
+`omega` holds w at the half step; the full-step estimate w(t) = w(t-dt/2) + dt/2 T(t)/I is what
+outputs report. Orientation quaternions are integrated only when a scene asks for them.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia, pos_build,
+          limit2):
+    """Advance grain i by one drift; returns 1 when it moved more than sqrt(limit2) since the build."""
+    h = 0.5 * dt * inv_mass[i]
+    hi = dt * inv_inertia[i]
+    moved = 0.0
+    for k in range(3):
+        a = h * force[i, k]
+        v = vel[i, k] + a
+        vel[i, k] = v
+        pos[i, k] += dt * v
+        vpred[i, k] = v + a
+        w = omega[i, k] + hi * torque[i, k]
+        omega[i, k] = w
+        wpred[i, k] = w + 0.5 * hi * torque[i, k]
+        d = pos[i, k] - pos_build[i, k]
+        moved += d * d
+    return 1 if moved > limit2 else 0
+
+
+@njit(cache=True, inline="always")
+def kick(i, dt, vel, force, inv_mass):
+    """Second half-kick of grain i with the new force."""
+    h = 0.5 * dt * inv_mass[i]
+    vel[i, 0] += h * force[i, 0]
+    vel[i, 1] += h * force[i, 1]
+    vel[i, 2] += h * force[i, 2]
+
+
+@njit(cache=True)
+def rotate_quaternions(quat, omega, dt):
+    """q(t+dt) = exp(dt/2 w) q(t) with w the half-step angular velocity (space frame), renormalised."""
+    n = quat.shape[0]
+    for i in range(n):
+        wx = omega[i, 0]
+        wy = omega[i, 1]
+        wz = omega[i, 2]
+        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+        if wn == 0.0:
+            continue
+        half = 0.5 * wn * dt
+        s = math.sin(half) / wn
+        c = math.cos(half)
+        dw, dx, dy, dz = c, s * wx, s * wy, s * wz
+        qw, qx, qy, qz = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+        rw = dw * qw - dx * qx - dy * qy - dz * qz
+        rx = dw * qx + dx * qw + dy * qz - dz * qy
+        ry = dw * qy - dx * qz + dy * qw + dz * qx
+        rz = dw * qz + dx * qy - dy * qx + dz * qw
+        norm = math.sqrt(rw * rw + rx * rx + ry * ry + rz * rz)
+        quat[i, 0] = rw / norm
+        quat[i, 1] = rx / norm
+        quat[i, 2] = ry / norm
+        quat[i, 3] = rz / norm

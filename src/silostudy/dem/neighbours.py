@@ -1,0 +1,180 @@
+"""Neighbour search in O(N): cell lists, grains sorted by cell, half Verlet lists with a skin.
+
+The list is stored as CSR: pairs of row i (i < j) are `partner[row_start[i]:row_start[i+1]]`. A
+reverse index (`rev_start`, `rev_pair`) lists, for each grain j, the pairs in which it is the
+second grain, so forces can be gathered per grain without write conflicts between threads.
+Tangential springs live in arrays aligned with the list and are carried over at every rebuild.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def cell_sort(pos, cell_size):
+    """Order of grains sorted by cell, and the cell grid.
+
+    Returns (order, cell_of_sorted, cell_start, origin, dims): `order[a]` is the current index of the
+    grain that goes to place a; cells are cubes of side at least `cell_size` (m) on a grid starting
+    at `origin` (the side grows when stray grains would make the grid larger than ~8 cells a grain).
+    """
+    n = pos.shape[0]
+    origin = np.empty(3)
+    dims = np.empty(3, dtype=np.int64)
+    extent = np.zeros(3)
+    for k in range(3):
+        if n > 0:
+            extent[k] = pos[:, k].max() - pos[:, k].min()
+    # a few stray grains far away must not blow up the grid: at most ~8 cells per grain
+    max_cells = 8 * n + 1000
+    while (extent[0] / cell_size + 1) * (extent[1] / cell_size + 1) * (extent[2] / cell_size + 1) \
+            > max_cells:
+        cell_size *= 1.25
+    for k in range(3):
+        lo = np.inf
+        hi = -np.inf
+        for i in range(n):
+            v = pos[i, k]
+            if v < lo:
+                lo = v
+            if v > hi:
+                hi = v
+        if n == 0:
+            lo = 0.0
+            hi = 0.0
+        origin[k] = lo - 1e-9
+        dims[k] = max(1, int((hi - origin[k]) / cell_size) + 1)
+    ncell = dims[0] * dims[1] * dims[2]
+    cell = np.empty(n, dtype=np.int64)
+    count = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(n):
+        cx = min(int((pos[i, 0] - origin[0]) / cell_size), dims[0] - 1)
+        cy = min(int((pos[i, 1] - origin[1]) / cell_size), dims[1] - 1)
+        cz = min(int((pos[i, 2] - origin[2]) / cell_size), dims[2] - 1)
+        c = (cz * dims[1] + cy) * dims[0] + cx
+        cell[i] = c
+        count[c + 1] += 1
+    for c in range(ncell):
+        count[c + 1] += count[c]
+    cell_start = count.copy()
+    fill = count[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = cell[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    cell_of_sorted = np.empty(n, dtype=np.int64)
+    for a in range(n):
+        cell_of_sorted[a] = cell[order[a]]
+    return order, cell_of_sorted, cell_start, origin, dims
+
+
+@njit(cache=True, inline="always")
+def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, offset, write):
+    """Count (write=False) or store (write=True) the partners j > i of grain i within reach."""
+    c = cell_of[i]
+    cx = c % dims[0]
+    cy = (c // dims[0]) % dims[1]
+    cz = c // (dims[0] * dims[1])
+    xi = pos[i, 0]
+    yi = pos[i, 1]
+    zi = pos[i, 2]
+    ri = radius[i]
+    m = 0
+    for dz in range(-1, 2):
+        z = cz + dz
+        if z < 0 or z >= dims[2]:
+            continue
+        for dy in range(-1, 2):
+            y = cy + dy
+            if y < 0 or y >= dims[1]:
+                continue
+            for dx in range(-1, 2):
+                x = cx + dx
+                if x < 0 or x >= dims[0]:
+                    continue
+                cc = (z * dims[1] + y) * dims[0] + x
+                for j in range(cell_start[cc], cell_start[cc + 1]):
+                    if j <= i:
+                        continue
+                    reach = ri + radius[j] + skin
+                    ddx = pos[j, 0] - xi
+                    ddy = pos[j, 1] - yi
+                    ddz = pos[j, 2] - zi
+                    if ddx * ddx + ddy * ddy + ddz * ddz < reach * reach:
+                        if write:
+                            out[offset + m] = j
+                        m += 1
+    return m
+
+
+@njit(cache=True, parallel=True)
+def build_pairs(pos, radius, skin, cell_of, cell_start, dims):
+    """Half Verlet list (CSR) of grains sorted by cell: (row_start, partner)."""
+    n = pos.shape[0]
+    counts = np.zeros(n + 1, dtype=np.int64)
+    dummy = np.empty(0, dtype=np.int64)
+    for i in prange(n):
+        counts[i + 1] = _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, dummy, 0, False)
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    partner = np.empty(counts[n], dtype=np.int64)
+    for i in prange(n):
+        _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, partner, counts[i], True)
+    return counts, partner
+
+
+@njit(cache=True)
+def build_reverse(row_start, partner, n):
+    """For each grain j, the pair indices in which j is the second grain (CSR)."""
+    npair = partner.shape[0]
+    rev_start = np.zeros(n + 1, dtype=np.int64)
+    for k in range(npair):
+        rev_start[partner[k] + 1] += 1
+    for j in range(n):
+        rev_start[j + 1] += rev_start[j]
+    fill = rev_start[:-1].copy()
+    rev_pair = np.empty(npair, dtype=np.int64)
+    for i in range(n):
+        for k in range(row_start[i], row_start[i + 1]):
+            j = partner[k]
+            rev_pair[fill[j]] = k
+            fill[j] += 1
+    return rev_start, rev_pair
+
+
+@njit(cache=True, parallel=True)
+def carry_history(order, row_start, partner, old_row_start, old_partner, old_xi):
+    """Tangential springs of the new list, taken from the old list where the pair persists.
+
+    `order[a]` is the old index of the grain now at a. A pair stored the other way round in the
+    old list gets its spring with the opposite sign (xi is the displacement of i relative to j).
+    """
+    npair = partner.shape[0]
+    xi = np.zeros((npair, 3))
+    n = row_start.shape[0] - 1
+    for a in prange(n):
+        oa = order[a]
+        for k in range(row_start[a], row_start[a + 1]):
+            ob = order[partner[k]]
+            if oa < ob:
+                lo, hi, sign = oa, ob, 1.0
+            else:
+                lo, hi, sign = ob, oa, -1.0
+            for q in range(old_row_start[lo], old_row_start[lo + 1]):
+                if old_partner[q] == hi:
+                    xi[k, 0] = sign * old_xi[q, 0]
+                    xi[k, 1] = sign * old_xi[q, 1]
+                    xi[k, 2] = sign * old_xi[q, 2]
+                    break
+    return xi
+
+
+def brute_force_pairs(pos: np.ndarray, radius: np.ndarray, skin: float) -> set[tuple[int, int]]:
+    """All pairs (i < j) closer than r_i + r_j + skin, by the O(N^2) definition (tests only)."""
+    diff = pos[:, None, :] - pos[None, :, :]
+    dist2 = np.einsum("ijk,ijk->ij", diff, diff)
+    reach = radius[:, None] + radius[None, :] + skin
+    i, j = np.nonzero(np.triu(dist2 < reach ** 2, k=1))
+    return set(zip(i.tolist(), j.tolist()))

@@ -1,0 +1,77 @@
+"""The fused step loop (Numba, parallel over grains): drift, forces, kick, for many steps per call.
+
+`advance` returns early, after a drift, as soon as some grain has moved more than half the skin
+since the last neighbour-list build; the caller rebuilds the list and calls again with
+`start_mid=True`, which finishes that step (forces and kick) before going on. So a run is the same
+sequence of operations however it is cut into calls (the basis of bit-identical resume).
+"""
+from __future__ import annotations
+
+from numba import njit, prange
+
+from .integrate import drift, kick, rotate_quaternions
+from .pairs import gather_pairs, pair_row
+from .walls import wall_forces_on_grain
+
+
+@njit(cache=True, parallel=True)
+def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
+                   pos, vpred, wpred, force, torque, radius, mass,
+                   row_start, partner, rev_start, rev_pair, pair_xi, pair_force, pair_q, pair_half,
+                   wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
+                   dissipated):
+    """F and T on every grain at the current positions; adds each grain's dissipation (J)."""
+    n = pos.shape[0]
+    for i in prange(n):
+        dissipated[i] += pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi,
+                                  pair_force, pair_q, pair_half, y_eff, g_eff, beta, mu, dt)
+    for i in prange(n):
+        fx, fy, fz, tx, ty, tz = gather_pairs(i, radius, row_start, rev_start, rev_pair,
+                                              pair_force, pair_q, pair_half)
+        if wall_kind.shape[0] > 0:
+            wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(
+                i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal, wall_r_in,
+                wall_r_out, wall_omega, wall_xi, y_eff, g_eff, beta, mu, dt)
+            fx += wfx
+            fy += wfy
+            fz += wfz
+            tx += wtx
+            ty += wty
+            tz += wtz
+            dissipated[i] += d
+        m = mass[i]
+        force[i, 0] = fx + m * gx
+        force[i, 1] = fy + m * gy
+        force[i, 2] = fz + m * gz
+        torque[i, 0] = tx
+        torque[i, 1] = ty
+        torque[i, 2] = tz
+
+
+@njit(cache=True, parallel=True)
+def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
+            pos, vel, omega, vpred, wpred, force, torque, radius, mass, inv_mass, inv_inertia,
+            pos_build, row_start, partner, rev_start, rev_pair, pair_xi, pair_force, pair_q,
+            pair_half, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega,
+            wall_xi, dissipated, quat):
+    """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
+    n = pos.shape[0]
+    done = 0
+    for s in range(nsteps):
+        if s > 0 or not start_mid:
+            moved = 0
+            for i in prange(n):
+                moved += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                               inv_inertia, pos_build, limit2)
+            if quat.shape[0] > 0:
+                rotate_quaternions(quat, omega, dt)
+            if moved > 0:
+                return done, True
+        compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu, pos, vpred, wpred, force, torque,
+                       radius, mass, row_start, partner, rev_start, rev_pair, pair_xi, pair_force,
+                       pair_q, pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
+                       wall_r_out, wall_omega, wall_xi, dissipated)
+        for i in prange(n):
+            kick(i, dt, vel, force, inv_mass)
+        done += 1
+    return done, False

@@ -1,0 +1,212 @@
+"""Walls as flat arrays, and the grain-wall contact kernel (Numba).
+
+Two kinds of wall, each optionally rotating about its own axis at angular speed `omega` (rad/s):
+
+- PLATE: the plane through `point` with unit normal `normal`, restricted to the annulus
+  r_in <= rho <= r_out around `point` (rho measured in the plane). r_in = 0 and r_out = inf is an
+  infinite plane. The closest point of the annulus to the grain's centre is on the face or, when
+  the centre is over the hole, on the circular rim (the orifice edge): one contact per plate.
+  The rim test is only made when the plate has a hole (r_in > 0) or an outer edge.
+- CYLINDER: the inside of the infinite cylinder of radius `r_out` about the axis through `point`
+  along `normal`.
+
+The wall velocity at the contact point c is omega * normal x (c - point).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .contact import elastic_energy, hertz_mindlin
+
+PLATE = 0
+CYLINDER = 1
+
+
+class WallSet:
+    """The walls of a scene as arrays the kernels read (structure of arrays)."""
+
+    def __init__(self) -> None:
+        self._rows: list[tuple[int, tuple, tuple, float, float, float]] = []
+
+    def add_plate(self, point, normal, r_in: float = 0.0, r_out: float = math.inf,
+                  omega: float = 0.0) -> int:
+        """Add a plate; returns its index. Lengths in m, omega in rad/s about `normal`."""
+        self._rows.append((PLATE, tuple(point), _unit(normal), r_in, r_out, omega))
+        return len(self._rows) - 1
+
+    def add_cylinder(self, point, axis, radius: float, omega: float = 0.0) -> int:
+        """Add a lateral cylinder (grains inside); returns its index."""
+        self._rows.append((CYLINDER, tuple(point), _unit(axis), 0.0, radius, omega))
+        return len(self._rows) - 1
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def arrays(self):
+        """(kind, point, normal, r_in, r_out, omega) as numpy arrays, one row a wall."""
+        w = len(self._rows)
+        kind = np.array([r[0] for r in self._rows], dtype=np.int64).reshape(w)
+        point = np.array([r[1] for r in self._rows], dtype=np.float64).reshape(w, 3)
+        normal = np.array([r[2] for r in self._rows], dtype=np.float64).reshape(w, 3)
+        r_in = np.array([r[3] for r in self._rows], dtype=np.float64).reshape(w)
+        r_out = np.array([r[4] for r in self._rows], dtype=np.float64).reshape(w)
+        omega = np.array([r[5] for r in self._rows], dtype=np.float64).reshape(w)
+        return kind, point, normal, r_in, r_out, omega
+
+
+def _unit(v) -> tuple[float, float, float]:
+    a = np.asarray(v, dtype=float)
+    return tuple((a / np.linalg.norm(a)).tolist())
+
+
+@njit(cache=True, inline="always")
+def closest_point(kind, px, py, pz, ax, ay, az, r_in, r_out, x, y, z):
+    """Closest point (cx, cy, cz) of a wall to the point (x, y, z); valid=False when none."""
+    dx = x - px
+    dy = y - py
+    dz = z - pz
+    h = dx * ax + dy * ay + dz * az
+    qx = dx - h * ax
+    qy = dy - h * ay
+    qz = dz - h * az
+    rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+    if kind == PLATE:
+        if rho < r_in:
+            if rho == 0.0:
+                # centre on the axis: every rim point is as close; take one (measure zero)
+                ex, ey, ez = (1.0, 0.0, 0.0) if abs(ax) < 0.9 else (0.0, 1.0, 0.0)
+                e_h = ex * ax + ey * ay + ez * az
+                qx, qy, qz = ex - e_h * ax, ey - e_h * ay, ez - e_h * az
+                rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+            s = r_in / rho
+            return px + s * qx, py + s * qy, pz + s * qz, True
+        if rho > r_out:
+            s = r_out / rho
+            return px + s * qx, py + s * qy, pz + s * qz, True
+        return px + qx, py + qy, pz + qz, True
+    # cylinder, from inside
+    if rho == 0.0:
+        return 0.0, 0.0, 0.0, False
+    s = r_out / rho
+    return px + h * ax + s * qx, py + h * ay + s * qy, pz + h * az + s * qz, True
+
+
+@njit(cache=True, inline="always")
+def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal,
+                         wall_r_in, wall_r_out, wall_omega, wall_xi, y_eff, g_eff, beta, mu, dt):
+    """Force, torque and dissipated energy on grain i from every wall; updates wall_xi[i]."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    tx = 0.0
+    ty = 0.0
+    tz = 0.0
+    diss = 0.0
+    x = pos[i, 0]
+    y = pos[i, 1]
+    z = pos[i, 2]
+    r = radius[i]
+    for w in range(wall_kind.shape[0]):
+        px = wall_point[w, 0]
+        py = wall_point[w, 1]
+        pz = wall_point[w, 2]
+        ax = wall_normal[w, 0]
+        ay = wall_normal[w, 1]
+        az = wall_normal[w, 2]
+        # cheap rejection for plates: distance to the plane
+        if wall_kind[w] == PLATE:
+            h = (x - px) * ax + (y - py) * ay + (z - pz) * az
+            if h >= r or h <= -r:
+                wall_xi[i, w, 0] = 0.0
+                wall_xi[i, w, 1] = 0.0
+                wall_xi[i, w, 2] = 0.0
+                continue
+        cx, cy, cz, valid = closest_point(wall_kind[w], px, py, pz, ax, ay, az, wall_r_in[w],
+                                          wall_r_out[w], x, y, z)
+        ddx = x - cx
+        ddy = y - cy
+        ddz = z - cz
+        dist2 = ddx * ddx + ddy * ddy + ddz * ddz
+        if not valid or dist2 >= r * r or dist2 == 0.0:
+            wall_xi[i, w, 0] = 0.0
+            wall_xi[i, w, 1] = 0.0
+            wall_xi[i, w, 2] = 0.0
+            continue
+        dist = math.sqrt(dist2)
+        nx = ddx / dist
+        ny = ddy / dist
+        nz = ddz / dist
+        overlap = r - dist
+        # branch vector from the centre to the contact point: -dist * n
+        bx = -dist * nx
+        by = -dist * ny
+        bz = -dist * nz
+        # grain velocity at the contact point
+        vx = vpred[i, 0] + wpred[i, 1] * bz - wpred[i, 2] * by
+        vy = vpred[i, 1] + wpred[i, 2] * bx - wpred[i, 0] * bz
+        vz = vpred[i, 2] + wpred[i, 0] * by - wpred[i, 1] * bx
+        om = wall_omega[w]
+        if om != 0.0:
+            rx = cx - px
+            ry = cy - py
+            rz = cz - pz
+            vx -= om * (ay * rz - az * ry)
+            vy -= om * (az * rx - ax * rz)
+            vz -= om * (ax * ry - ay * rx)
+        gx, gy, gz, xix, xiy, xiz, d = hertz_mindlin(
+            nx, ny, nz, overlap, r, mass[i], y_eff, g_eff, beta, mu, vx, vy, vz,
+            wall_xi[i, w, 0], wall_xi[i, w, 1], wall_xi[i, w, 2], dt)
+        wall_xi[i, w, 0] = xix
+        wall_xi[i, w, 1] = xiy
+        wall_xi[i, w, 2] = xiz
+        fx += gx
+        fy += gy
+        fz += gz
+        tx += by * gz - bz * gy
+        ty += bz * gx - bx * gz
+        tz += bx * gy - by * gx
+        diss += d
+    return fx, fy, fz, tx, ty, tz, diss
+
+
+@njit(cache=True, inline="always")
+def _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out):
+    cx, cy, cz, valid = closest_point(
+        wall_kind[w], wall_point[w, 0], wall_point[w, 1], wall_point[w, 2], wall_normal[w, 0],
+        wall_normal[w, 1], wall_normal[w, 2], wall_r_in[w], wall_r_out[w],
+        pos[i, 0], pos[i, 1], pos[i, 2])
+    if not valid:
+        return 0.0
+    dx = pos[i, 0] - cx
+    dy = pos[i, 1] - cy
+    dz = pos[i, 2] - cz
+    return max(0.0, radius[i] - math.sqrt(dx * dx + dy * dy + dz * dz))
+
+
+@njit(cache=True)
+def wall_elastic_energy(pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out,
+                        wall_xi, y_eff, g_eff):
+    """Elastic energy (J) stored in all grain-wall contacts."""
+    e = 0.0
+    for i in range(pos.shape[0]):
+        for w in range(wall_kind.shape[0]):
+            d = _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal, wall_r_in,
+                              wall_r_out)
+            if d > 0.0:
+                e += elastic_energy(d, radius[i], y_eff, g_eff, wall_xi[i, w, 0],
+                                    wall_xi[i, w, 1], wall_xi[i, w, 2])
+    return e
+
+
+@njit(cache=True)
+def wall_max_overlap(pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out):
+    """Largest grain-wall overlap (m)."""
+    m = 0.0
+    for i in range(pos.shape[0]):
+        for w in range(wall_kind.shape[0]):
+            m = max(m, _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal,
+                                     wall_r_in, wall_r_out))
+    return m
