@@ -38,11 +38,10 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
 
     v_n = vx * nx + vy * ny + vz * nz
     f_n = k_n * overlap - gamma_n * v_n
-    dissipated = 0.0
     if f_n < 0.0:
         f_n = 0.0
-    else:
-        dissipated += gamma_n * v_n * v_n * dt
+    # what the elastic force does on the relative motion but the contact does not pass on
+    dissipated = (k_n * overlap - f_n) * v_n * dt
 
     # tangential relative velocity
     tx = vx - v_n * nx

@@ -1,0 +1,110 @@
+"""The one entry point: `silostudy run | check | bench | fill | discharge`.
+
+Bad input raises ConfigError anywhere below; it is printed as one clear message and the process
+exits with code 2 before any long work starts.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .validate import ConfigError
+
+
+def _cmd_run(a) -> None:
+    from .runner import run_scene
+    from .scene import load_scene
+    scene = load_scene(a.scene)
+    summary = run_scene(scene, a.out)
+    print(json.dumps(summary))
+
+
+def _cmd_check(a) -> None:
+    from .validate import read_yaml
+    doc = read_yaml(a.config)
+    if "silo" in doc:
+        from .silo.config import describe_study
+        print(describe_study(doc))
+        return
+    from .scene import DT_LIMIT_FRACTION, DT_WARN_FRACTION, scene_from_dict
+    scene = scene_from_dict(doc)
+    tc = scene.collision_time()
+    ratio = scene.time_step / tc
+    print(f"scene OK: {len(scene.positions)} grains, {len(scene.walls)} walls")
+    print(f"Hertz collision time at impact speed {scene.collision_speed():.3g} m/s: {tc:.4g} s")
+    print(f"dt / t_collision = {ratio:.4f} (warn above {DT_WARN_FRACTION}, "
+          f"refused above {DT_LIMIT_FRACTION})")
+    if ratio > DT_WARN_FRACTION:
+        print(f"WARNING: dt is more than {DT_WARN_FRACTION} of the collision time; restitution and "
+              "overlaps lose accuracy", file=sys.stderr)
+
+
+def _cmd_bench(a) -> None:
+    from .bench import main as bench_main
+    bench_main(a)
+
+
+def _cmd_fill(a) -> None:
+    from .silo.protocol import fill_command
+    fill_command(a.config, a.out, seed=a.seed, checkpoint_every=a.checkpoint_every)
+
+
+def _cmd_discharge(a) -> None:
+    from .silo.protocol import discharge_command
+    discharge_command(a.config, a.fill, a.diameter, a.frequency, a.out,
+                      checkpoint_every=a.checkpoint_every)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="silostudy", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run a scene YAML; writes DIR/trajectory.nc and DIR/energy.nc")
+    r.add_argument("scene")
+    r.add_argument("--out", required=True)
+    r.set_defaults(func=_cmd_run)
+
+    c = sub.add_parser("check", help="validate a scene or study config without running it")
+    c.add_argument("config")
+    c.set_defaults(func=_cmd_check)
+
+    b = sub.add_parser("bench", help="particle-steps per second on the standard benchmark scene")
+    b.add_argument("--particles", type=int, default=4000)
+    b.add_argument("--steps", type=int, default=2000)
+    b.add_argument("--threads", type=int, default=1)
+    b.add_argument("--scene", choices=["settled", "discharge"], default="settled")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=_cmd_bench)
+
+    f = sub.add_parser("fill", help="fill the silo and let the grains settle; writes fill.nc")
+    f.add_argument("config")
+    f.add_argument("--seed", type=int, default=None)
+    f.add_argument("--out", required=True)
+    f.add_argument("--checkpoint-every", type=float, default=None,
+                   help="wall-clock seconds between checkpoints (default: the config's)")
+    f.set_defaults(func=_cmd_fill)
+
+    d = sub.add_parser("discharge", help="open the orifice, rotate the bottom, record M(t)")
+    d.add_argument("config")
+    d.add_argument("--fill", required=True)
+    d.add_argument("--diameter", type=float, required=True, help="orifice diameter D in m")
+    d.add_argument("--frequency", type=float, required=True, help="bottom rotation f in Hz")
+    d.add_argument("--out", required=True)
+    d.add_argument("--checkpoint-every", type=float, default=None)
+    d.set_defaults(func=_cmd_discharge)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except ConfigError as exc:
+        print(f"silostudy: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,137 @@
+"""netCDF outputs written atomically, a streaming snapshot writer, and the checkpoint format.
+
+Every final output is written to `<name>.partial` next to its destination and renamed into place
+(os.replace is atomic on POSIX), so a killed run never leaves a truncated file under the final name.
+Checkpoints are .npz archives with a SHA-256 of their content and the hash of the configuration
+that produced them; a corrupt or foreign checkpoint is refused with a clear error.
+"""
+from __future__ import annotations
+
+import hashlib
+import io as _io
+import json
+import os
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .validate import ConfigError
+
+
+def partial_path(path: Path) -> Path:
+    return path.with_name(path.name + ".partial")
+
+
+def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write a dataset atomically (NETCDF4, zlib level 1 on float variables)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = partial_path(path)
+    encoding = {k: {"zlib": True, "complevel": 1} for k, v in ds.data_vars.items()
+                if v.dtype.kind == "f"}
+    ds.attrs.setdefault("silostudy_version", __version__)
+    ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+    os.replace(tmp, path)
+    return path
+
+
+def config_hash(doc) -> str:
+    """A stable hash of a configuration mapping (JSON with sorted keys)."""
+    return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+class SnapshotWriter:
+    """Appends per-grain snapshots to a netCDF file (dims time, grain, xyz), then renames it.
+
+    The file grows under `<path>.partial`; `seek(k)` lets a resumed run overwrite from record k.
+    """
+
+    def __init__(self, path: str | Path, n_grains: int, fields: dict[str, tuple[int, str, str]],
+                 attrs: dict, resume: bool = False) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = partial_path(self.path)
+        self.count = 0
+        if resume and self.tmp.exists():
+            self.ds = netCDF4.Dataset(self.tmp, "a")
+            return
+        self.ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
+        ds = self.ds
+        ds.createDimension("time", None)
+        ds.createDimension("grain", n_grains)
+        ds.createDimension("xyz", 3)
+        ds.createDimension("wxyz", 4)
+        t = ds.createVariable("time", "f8", ("time",))
+        t.units = "s"
+        for name, (ncomp, units, long_name) in fields.items():
+            dims = ("time", "grain") + (("xyz",) if ncomp == 3 else ("wxyz",) if ncomp == 4 else ())
+            v = ds.createVariable(name, "f8", dims, zlib=True, complevel=1,
+                                  chunksizes=(1, n_grains) + ((ncomp,) if ncomp > 1 else ()))
+            v.units = units
+            v.long_name = long_name
+        ds.setncatts({k: _attr(v) for k, v in attrs.items()})
+        ds.setncattr("silostudy_version", __version__)
+
+    def seek(self, k: int) -> None:
+        self.count = k
+
+    def append(self, time: float, values: dict[str, np.ndarray]) -> None:
+        k = self.count
+        self.ds["time"][k] = time
+        for name, a in values.items():
+            self.ds[name][k] = a
+        self.count += 1
+        self.ds.sync()
+
+    def close(self, finish: bool = True) -> None:
+        self.ds.close()
+        if finish:
+            os.replace(self.tmp, self.path)
+
+
+def _attr(v):
+    if isinstance(v, (bool, np.bool_)):
+        return int(v)
+    if isinstance(v, (dict, list, tuple)):
+        return json.dumps(v, default=str)
+    if v is None:
+        return "none"
+    return v
+
+
+def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray], meta: dict) -> None:
+    """Write a checkpoint atomically: arrays plus JSON metadata plus a SHA-256 of both."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buf = _io.BytesIO()
+    meta_bytes = json.dumps(meta, sort_keys=True, default=str).encode()
+    np.savez(buf, __meta__=np.frombuffer(meta_bytes, dtype=np.uint8), **arrays)
+    payload = buf.getvalue()
+    digest = hashlib.sha256(payload).hexdigest().encode()
+    tmp = partial_path(path)
+    with open(tmp, "wb") as f:
+        f.write(digest + b"\n" + payload)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: str | Path, expected_config: str | None = None):
+    """(arrays, meta) of a checkpoint; ConfigError if corrupt or written for another config."""
+    path = Path(path)
+    raw = path.read_bytes()
+    digest, _, payload = raw.partition(b"\n")
+    if hashlib.sha256(payload).hexdigest().encode() != digest:
+        raise ConfigError(f"checkpoint {path} is corrupt (checksum mismatch); delete it to start "
+                          "the run afresh")
+    with np.load(_io.BytesIO(payload)) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(arrays.pop("__meta__").tobytes().decode())
+    if expected_config is not None and meta.get("config_hash") != expected_config:
+        raise ConfigError(f"checkpoint {path} was written for another configuration "
+                          f"({meta.get('config_hash')} != {expected_config}); delete it or use the "
+                          "configuration it was written with")
+    return arrays, meta

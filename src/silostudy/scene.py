@@ -1,0 +1,200 @@
+"""The validated description of what is simulated: material, walls, grains, outputs.
+
+`load_scene(path)` reads a scene YAML (schema: silostudy/schemas/scene.schema.yaml), checks it and
+returns a `Scene`; `Scene.engine()` builds the DEM engine with only what the scene declares.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .dem.engine import ContactParameters, Engine
+from .dem.walls import WallSet
+from .material import Material, hertz_collision_time
+from .validate import ConfigError, check, read_yaml
+
+#: dt / t_collision above which `check` warns
+DT_WARN_FRACTION = 0.05
+#: dt / t_collision above which a scene is refused (measured: see README, "Time step")
+DT_LIMIT_FRACTION = 0.2
+
+
+@dataclass
+class Outputs:
+    """What a run writes: snapshot interval (s) and fields, energy interval (s)."""
+
+    snapshot_interval: float | None = None
+    fields: tuple[str, ...] = ("position", "velocity", "angular_velocity")
+    energy_interval: float | None = None
+
+
+@dataclass
+class Scene:
+    """Everything a run needs, in SI units."""
+
+    material: Material
+    radius: float
+    positions: np.ndarray
+    time_step: float
+    duration: float
+    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    velocities: np.ndarray | None = None
+    angular_velocities: np.ndarray | None = None
+    walls: WallSet = field(default_factory=WallSet)
+    outputs: Outputs = field(default_factory=Outputs)
+    neighbour_skin: float | None = None
+    impact_speed: float | None = None
+    orientations: bool = False
+    source: dict = field(default_factory=dict)
+
+    @property
+    def contact(self) -> ContactParameters:
+        m = self.material
+        return ContactParameters(m.effective_youngs_modulus, m.effective_shear_modulus,
+                                 m.damping_beta, m.friction)
+
+    def collision_speed(self) -> float:
+        """Impact speed (m/s) for the time-step check: given, or the fastest of the initial
+        speeds and free fall over the scene's height (at least 0.1 m/s)."""
+        if self.impact_speed is not None:
+            return self.impact_speed
+        speeds = [0.1]
+        if self.velocities is not None and len(self.velocities):
+            speeds.append(float(np.linalg.norm(self.velocities, axis=1).max()))
+        g = float(np.linalg.norm(self.gravity))
+        if g > 0 and len(self.positions):
+            height = float(np.ptp(self.positions @ (-np.asarray(self.gravity) / g))) + 2 * self.radius
+            speeds.append(math.sqrt(2.0 * g * height))
+        return max(speeds)
+
+    def collision_time(self) -> float:
+        """Hertz grain-grain collision time (s) at `collision_speed()`."""
+        return hertz_collision_time(self.material, self.radius, self.collision_speed())
+
+    def engine(self, sink_z: float | None = None) -> Engine:
+        """A fresh engine at t = 0 for this scene."""
+        return Engine(self.positions, self.radius, self.material.density, self.contact,
+                      self.walls, self.time_step, self.gravity, self.velocities,
+                      self.angular_velocities, skin=self.neighbour_skin, sink_z=sink_z,
+                      orientations=self.orientations or "orientation" in self.outputs.fields)
+
+
+def check_time_step(dt: float, collision_time: float, key: str = "time_step") -> float:
+    """Refuse dt above DT_LIMIT_FRACTION of the collision time; returns dt / t_collision."""
+    ratio = dt / collision_time
+    if ratio > DT_LIMIT_FRACTION:
+        raise ConfigError(
+            f"key '{key}': {dt:g} s is {ratio:.3f} of the Hertz collision time {collision_time:.3g} s;"
+            f" allowed: at most {DT_LIMIT_FRACTION} of it (<= {DT_LIMIT_FRACTION * collision_time:.3g}"
+            " s). Use a smaller time step or softer grains.")
+    return ratio
+
+
+def material_from(doc: dict) -> Material:
+    """A Material from the validated `material` mapping."""
+    return Material(youngs_modulus=float(doc["youngs_modulus"]),
+                    poisson_ratio=float(doc["poisson_ratio"]),
+                    restitution=float(doc["restitution"]), friction=float(doc["friction"]),
+                    density=float(doc["density"]),
+                    shear_modulus=float(doc["shear_modulus"]) if "shear_modulus" in doc else None)
+
+
+def lattice_packing(count: int, box, radius: float, seed: int = 0, gap: float = 0.02) -> np.ndarray:
+    """`count` non-overlapping sphere centres at random sites of a jittered cubic lattice in `box`.
+
+    Raises ConfigError when the box holds fewer sites than `count`.
+    """
+    lo = np.asarray(box[0], dtype=float) + radius
+    hi = np.asarray(box[1], dtype=float) - radius
+    spacing = 2.0 * radius * (1.0 + 2.0 * gap)
+    n_axis = np.floor((hi - lo) / spacing).astype(int) + 1
+    if np.any(hi < lo):
+        n_axis = np.zeros(3, dtype=int)
+    capacity = int(np.prod(np.maximum(n_axis, 0)))
+    if capacity < count:
+        raise ConfigError(f"key 'grains.packing.count': {count} grains do not fit in the box; "
+                          f"allowed: at most {capacity} for this box and radius")
+    rng = np.random.default_rng(seed)
+    sites = rng.choice(capacity, size=count, replace=False)
+    idx = np.stack(np.unravel_index(np.sort(sites), tuple(n_axis)), axis=1)
+    jitter = rng.uniform(-gap, gap, size=(count, 3)) * 2.0 * radius
+    return lo + idx * spacing + jitter
+
+
+def _overlapping_pair(pos: np.ndarray, radius: float):
+    from .dem.neighbours import brute_force_pairs  # explicit lists are short
+    if len(pos) > 5000:
+        return None
+    pairs = brute_force_pairs(pos, np.full(len(pos), radius), -1e-12)
+    return min(pairs) if pairs else None
+
+
+def walls_from(docs: list[dict]) -> WallSet:
+    """A WallSet from the validated `walls` list."""
+    walls = WallSet()
+    for k, w in enumerate(docs):
+        omega = 2.0 * math.pi * float(w.get("rotation_frequency", 0.0))
+        point = w.get("point", [0.0, 0.0, 0.0])
+        if w["type"] == "plane":
+            if "normal" not in w:
+                raise ConfigError(f"key 'walls.{k}.normal': required for a plane")
+            r_in = float(w.get("inner_radius", 0.0))
+            r_out = float(w.get("outer_radius", math.inf))
+            if r_out <= r_in:
+                raise ConfigError(f"key 'walls.{k}.outer_radius': must exceed inner_radius {r_in}")
+            walls.add_plate(point, w["normal"], r_in, r_out, omega)
+        else:
+            if "radius" not in w:
+                raise ConfigError(f"key 'walls.{k}.radius': required for a cylinder")
+            walls.add_cylinder(point, w.get("axis", [0.0, 0.0, 1.0]), float(w["radius"]), omega)
+    return walls
+
+
+def scene_from_dict(doc: dict) -> Scene:
+    """Validate a scene mapping and build the Scene (raises ConfigError)."""
+    check(doc, "scene", "scene")
+    material = material_from(doc["material"])
+    g = doc["grains"]
+    radius = float(g["radius"])
+    if "positions" in g:
+        pos = np.asarray(g["positions"], dtype=float)
+        bad = _overlapping_pair(pos, radius)
+        if bad is not None:
+            raise ConfigError(f"key 'grains.positions': grains {bad[0]} and {bad[1]} overlap; "
+                              "allowed: centres at least 2 * radius apart")
+        n = len(pos)
+        vel = np.asarray(g["velocities"], dtype=float) if "velocities" in g else None
+        omega = np.asarray(g["angular_velocities"], dtype=float) if "angular_velocities" in g else None
+        for key, arr in (("velocities", vel), ("angular_velocities", omega)):
+            if arr is not None and len(arr) != n:
+                raise ConfigError(f"key 'grains.{key}': {len(arr)} rows; allowed: one per grain ({n})")
+    else:
+        p = g["packing"]
+        pos = lattice_packing(int(p["count"]), p["box"], radius, int(p.get("seed", 0)))
+        rng = np.random.default_rng(int(p.get("seed", 0)) + 1)
+        vmax = float(p.get("max_speed", 0.0))
+        direction = rng.normal(size=pos.shape)
+        direction /= np.linalg.norm(direction, axis=1)[:, None]
+        vel = direction * vmax * rng.uniform(0, 1, size=(len(pos), 1)) ** (1 / 3)
+        omega = None
+    out = doc.get("outputs", {})
+    outputs = Outputs(snapshot_interval=out.get("snapshot_interval"),
+                      fields=tuple(out.get("fields", Outputs.fields)),
+                      energy_interval=out.get("energy_interval"))
+    scene = Scene(material=material, radius=radius, positions=pos,
+                  time_step=float(doc["time_step"]), duration=float(doc["duration"]),
+                  gravity=tuple(doc.get("gravity", (0.0, 0.0, -9.81))), velocities=vel,
+                  angular_velocities=omega, walls=walls_from(doc.get("walls", [])),
+                  outputs=outputs, neighbour_skin=doc.get("neighbour_skin"),
+                  impact_speed=doc.get("impact_speed"),
+                  orientations=bool(doc.get("orientations", False)), source=doc)
+    check_time_step(scene.time_step, scene.collision_time())
+    return scene
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene YAML file."""
+    return scene_from_dict(read_yaml(path))
