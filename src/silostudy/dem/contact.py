@@ -11,6 +11,8 @@ displacement of i with respect to the partner (m), kept in the current tangent p
     k_n = 4/3 Y* sqrt(R* delta)       S_n = 2 Y* sqrt(R* delta)       gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*)
     k_t = 8 G* sqrt(R* delta) = S_t   gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
     F_n = max(0, k_n delta - gamma_n v_n) n,   F_t = -(k_t xi + gamma_t v_t),   |F_t| <= mu |F_n|
+
+While sliding, F_t = mu |F_n| along the trial force and the spring is truncated to xi = -F_t / k_t.
 """
 from __future__ import annotations
 
@@ -75,12 +77,14 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
         fx *= ratio
         fy *= ratio
         fz *= ratio
+        # the spring carries the whole Coulomb force while sliding (no damping part), so that
+        # 1/2 k_t xi^2 is energy the contact really holds
         if k_t > 0.0:
-            xix = -(fx + gamma_t * tx) / k_t
-            xiy = -(fy + gamma_t * ty) / k_t
-            xiz = -(fz + gamma_t * tz) / k_t
+            xix = -fx / k_t
+            xiy = -fy / k_t
+            xiz = -fz / k_t
         kept2 = xix * xix + xiy * xiy + xiz * xiz
-        # work fed into the contact by the slip, less what the spring kept
+        # work fed into the contact by the slip, less what the spring gained
         dissipated += -(fx * tx + fy * ty + fz * tz) * dt - 0.5 * k_t * (kept2 - old2)
     else:
         dissipated += gamma_t * (tx * tx + ty * ty + tz * tz) * dt

@@ -1,0 +1,101 @@
+"""Engine-level conservation laws and walls: energy, momentum, the orifice rim."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import RADIUS, engine, material
+from silostudy.dem.walls import WallSet
+from silostudy.scene import lattice_packing
+
+
+def closed_box(half=0.03):
+    w = WallSet()
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            p = [0.0, 0.0, 0.0]
+            p[axis] = sign * half
+            n = [0.0, 0.0, 0.0]
+            n[axis] = -sign
+            w.add_plate(p, n)
+    return w
+
+
+def total_energy(e):
+    en = e.energies()
+    return en["kinetic_translational"] + en["kinetic_rotational"] + en["elastic"] + en["potential"]
+
+
+def test_closed_box_elastic_frictionless_keeps_energy_within_half_percent(rng):
+    half = 0.03
+    pos = lattice_packing(200, [[-half] * 3, [half] * 3], RADIUS, seed=3)
+    vel = rng.normal(scale=0.5, size=pos.shape)
+    m = material(e=1.0, mu=0.0)
+    e = engine(pos, m, closed_box(half), dt=1e-5, gravity=(0, 0, -9.81), vel=vel)
+    e0 = total_energy(e)
+    worst = 0.0
+    for _ in range(20):
+        e.run(5000)
+        worst = max(worst, abs(total_energy(e) / e0 - 1.0))
+    assert e.step_count == 100_000
+    assert worst < 0.005
+
+
+def test_momentum_is_conserved_to_round_off_without_walls_and_gravity(rng):
+    pos = lattice_packing(200, [[-0.02] * 3, [0.02] * 3], RADIUS, seed=4, gap=0.0)
+    pos *= 0.97  # squeeze: many overlapping contacts from the start
+    vel = rng.normal(scale=0.3, size=pos.shape)
+    omega = rng.normal(scale=50.0, size=pos.shape)
+    e = engine(pos, material(e=0.5, mu=0.5), dt=2e-6, vel=vel, omega=omega)
+    p0 = (e.mass[:, None] * e.vel).sum(axis=0)
+    e.run(5000)
+    p1 = (e.mass[:, None] * e.vel).sum(axis=0)
+    scale = (e.mass[:, None] * np.abs(vel)).sum()
+    assert np.all(np.abs(p1 - p0) < 1e-12 * scale)
+    assert e.rebuilds > 1
+
+
+def test_dissipated_energy_closes_the_energy_balance(rng):
+    """Without friction every joule lost by the grains is booked as dissipated (within 0.5% of it).
+
+    (With friction the Mindlin spring k_t(delta) xi is not conservative, so the books close only to
+    a few percent there; that is the model, not the accounting.)"""
+    half = 0.03
+    pos = lattice_packing(150, [[-half] * 3, [half] * 3], RADIUS, seed=5)
+    m = material(e=0.7, mu=0.0)
+    e = engine(pos, m, closed_box(half), dt=2e-6, gravity=(0, 0, -9.81),
+               vel=rng.normal(scale=0.5, size=pos.shape))
+    e0 = total_energy(e)
+    e.run(100_000)
+    lost = e0 - total_energy(e)
+    dissipated = e.energies()["dissipated"]
+    assert lost > 0
+    assert dissipated == pytest.approx(lost, rel=0.005)
+
+
+def drop_through_hole(grain_radius, hole_radius, frequency=0.0):
+    w = WallSet()
+    w.add_plate((0, 0, 0), (0, 0, 1), r_in=hole_radius, omega=2 * math.pi * frequency)
+    from silostudy.dem.engine import Engine
+    from conftest import contact
+    m = material()
+    e = Engine([[0.0003, 0.0002, grain_radius * 1.5]], grain_radius, 2655.0, contact(m), w,
+               2e-6, (0, 0, -9.81))
+    e.run(int(0.3 / 2e-6))
+    return e.pos[0, 2]
+
+
+def test_grain_wider_than_the_hole_rests_on_the_rim():
+    z = drop_through_hole(RADIUS, 0.8 * RADIUS)
+    # resting on the rim circle: height sqrt(r^2 - r_hole^2) above the plate, minus a small overlap
+    assert z == pytest.approx(math.sqrt(RADIUS ** 2 - (0.8 * RADIUS) ** 2), abs=0.02 * RADIUS)
+
+
+def test_grain_smaller_than_the_hole_falls_through():
+    z = drop_through_hole(RADIUS, 1.2 * RADIUS)
+    assert z < -0.1
+
+
+def test_rotating_rim_does_not_let_a_wide_grain_through():
+    z = drop_through_hole(RADIUS, 0.9 * RADIUS, frequency=1.0)
+    assert z > 0.0

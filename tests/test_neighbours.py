@@ -1,0 +1,47 @@
+"""The cell-list Verlet search finds exactly the pairs of the O(N^2) definition."""
+import numpy as np
+import pytest
+
+from silostudy.dem.neighbours import brute_force_pairs, build_pairs, build_reverse, cell_sort
+
+
+def list_pairs(pos, radius, skin):
+    order, cell_of, cell_start, _, dims = cell_sort(pos, 2 * radius.max() + skin)
+    p = pos[order]
+    r = radius[order]
+    row_start, partner = build_pairs(p, r, skin, cell_of, cell_start, dims)
+    pairs = set()
+    for a in range(len(p)):
+        for k in range(row_start[a], row_start[a + 1]):
+            i, j = order[a], order[partner[k]]
+            pairs.add((min(i, j), max(i, j)))
+    return pairs, row_start, partner
+
+
+@pytest.mark.parametrize("n, box", [(50, 0.02), (800, 0.05), (2000, 0.3)])
+@pytest.mark.parametrize("poly", [False, True])
+def test_cell_list_equals_brute_force(rng, n, box, poly):
+    pos = rng.uniform(0, box, size=(n, 3))
+    radius = rng.uniform(1e-3, 3e-3, size=n) if poly else np.full(n, 2.9e-3)
+    skin = 1e-3
+    found, _, partner = list_pairs(pos, radius, skin)
+    assert found == brute_force_pairs(pos, radius, skin)
+    assert len(found) == len(partner)  # no duplicates
+
+
+def test_stray_grain_far_away_does_not_explode_the_grid(rng):
+    pos = rng.uniform(0, 0.05, size=(500, 3))
+    pos[0] = [100.0, -50.0, 3.0]
+    radius = np.full(500, 2.9e-3)
+    found, _, _ = list_pairs(pos, radius, 1e-3)
+    assert found == brute_force_pairs(pos, radius, 1e-3)
+
+
+def test_reverse_index_lists_every_pair_once(rng):
+    pos = rng.uniform(0, 0.04, size=(400, 3))
+    radius = np.full(400, 2.9e-3)
+    _, row_start, partner = list_pairs(pos, radius, 1e-3)
+    rev_start, rev_pair = build_reverse(row_start, partner, 400)
+    assert sorted(rev_pair.tolist()) == list(range(len(partner)))
+    for j in range(400):
+        assert all(partner[k] == j for k in rev_pair[rev_start[j]:rev_start[j + 1]])
