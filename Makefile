@@ -21,7 +21,7 @@ test: $(BIN)/silostudy
 	$(BIN)/python -m pytest -q
 
 bench: $(BIN)/silostudy
-	$(BIN)/silostudy bench --json
+	$(BIN)/silostudy bench --save results/bench/last.json
 
 # Regenerate environment.lock from requirements.in (needs uv: pip install uv).
 lock:

@@ -75,6 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--threads", type=int, default=1)
     b.add_argument("--scene", choices=["settled", "discharge"], default="settled")
     b.add_argument("--json", action="store_true")
+    b.add_argument("--save", default=None, help="also write the JSON result to this file")
     b.set_defaults(func=_cmd_bench)
 
     f = sub.add_parser("fill", help="fill the silo and let the grains settle; writes fill.nc")

@@ -55,6 +55,7 @@ class SnapshotWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = partial_path(self.path)
         self.count = 0
+        self.contact_offset = 0
         if resume and self.tmp.exists():
             self.ds = netCDF4.Dataset(self.tmp, "a")
             return
@@ -76,13 +77,49 @@ class SnapshotWriter:
         ds.setncattr("silostudy_version", __version__)
 
     def seek(self, k: int) -> None:
+        """Continue writing at record k (after a resume), contacts included."""
         self.count = k
+        self.contact_offset = 0
+        if k > 0 and "contact_start" in self.ds.variables:
+            self.contact_offset = int(self.ds["contact_start"][k - 1] + self.ds["contact_count"][k - 1])
 
-    def append(self, time: float, values: dict[str, np.ndarray]) -> None:
+    def _contact_variables(self) -> None:
+        ds = self.ds
+        if "contact_start" in ds.variables:
+            return
+        ds.createDimension("contact", None)
+        ds.createVariable("contact_start", "i8", ("time",)).long_name = \
+            "index of the snapshot's first contact along dim contact"
+        ds.createVariable("contact_count", "i8", ("time",)).long_name = "contacts in the snapshot"
+        v = ds.createVariable("contact_first", "i8", ("contact",))
+        v.long_name = "grain the force acts on"
+        v = ds.createVariable("contact_second", "i8", ("contact",))
+        v.long_name = "partner grain, or -1 - wall index for a wall (0: bottom, 1: lateral)"
+        v = ds.createVariable("contact_force", "f8", ("contact", "xyz"), zlib=True, complevel=1)
+        v.units = "N"
+        v.long_name = "force on the first grain"
+        v = ds.createVariable("contact_point", "f8", ("contact", "xyz"), zlib=True, complevel=1)
+        v.units = "m"
+
+    def append(self, time: float, values: dict[str, np.ndarray], contacts=None) -> None:
+        """Write one snapshot; `contacts` = (first, second, force, point) arrays or None."""
         k = self.count
         self.ds["time"][k] = time
         for name, a in values.items():
             self.ds[name][k] = a
+        if contacts is not None:
+            self._contact_variables()
+            first, second, force, point = contacts
+            off = getattr(self, "contact_offset", 0)
+            m = len(first)
+            self.ds["contact_start"][k] = off
+            self.ds["contact_count"][k] = m
+            if m:
+                self.ds["contact_first"][off:off + m] = first
+                self.ds["contact_second"][off:off + m] = second
+                self.ds["contact_force"][off:off + m] = force
+                self.ds["contact_point"][off:off + m] = point
+            self.contact_offset = off + m
         self.count += 1
         self.ds.sync()
 

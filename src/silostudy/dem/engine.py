@@ -15,11 +15,11 @@ import numpy as np
 from .neighbours import build_pairs, build_reverse, carry_history, cell_sort
 from .pairs import pair_elastic_energy
 from .stepper import advance, compute_forces
-from .walls import WallSet, wall_elastic_energy, wall_max_overlap
+from .walls import WallSet, closest_point, wall_elastic_energy, wall_max_overlap
 
 #: per-grain arrays that travel together through sorting and removal
 GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
-                "inv_mass", "inv_inertia", "ids", "wall_xi", "dissipated", "quat")
+                "inv_mass", "inv_inertia", "ids", "wall_xi", "wall_force", "dissipated", "quat")
 #: the neighbour list and its aligned arrays
 PAIR_FIELDS = ("row_start", "partner", "rev_start", "rev_pair", "pair_xi")
 
@@ -40,7 +40,7 @@ class Engine:
     def __init__(self, pos, radius, density, contact: ContactParameters, walls: WallSet,
                  dt: float, gravity=(0.0, 0.0, -9.81), vel=None, omega=None,
                  skin: float | None = None, sink_z: float | None = None,
-                 orientations: bool = False) -> None:
+                 orientations: bool = False, contact_output: bool = False) -> None:
         pos = np.array(pos, dtype=np.float64).reshape(-1, 3)
         n = pos.shape[0]
         radius = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,)).copy()
@@ -74,6 +74,7 @@ class Engine:
         g["inv_inertia"] = 1.0 / (0.4 * mass * radius ** 2)
         g["ids"] = np.arange(n, dtype=np.int64)
         g["wall_xi"] = np.zeros((n, nw, 3))
+        g["wall_force"] = np.zeros((n if contact_output else 0, nw, 3))
         g["dissipated"] = np.zeros(n)
         g["quat"] = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)) if orientations else np.zeros((0, 4))
         self.g = g
@@ -109,6 +110,7 @@ class Engine:
         arrays = walls.arrays()
         if len(walls) != len(self.walls):
             self.g["wall_xi"] = np.zeros((self.n, len(walls), 3))
+            self.g["wall_force"] = np.zeros((self.g["wall_force"].shape[0], len(walls), 3))
         self.walls = walls
         (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
          self.wall_omega) = arrays
@@ -151,7 +153,7 @@ class Engine:
                        g["mass"], self.row_start, self.partner, self.rev_start, self.rev_pair,
                        self.pair_xi, self.pair_force, self.pair_q, self.pair_half,
                        self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in,
-                       self.wall_r_out, self.wall_omega, g["wall_xi"], g["dissipated"])
+                       self.wall_r_out, self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"])
 
     def run(self, nsteps: int) -> None:
         """Advance by exactly `nsteps` steps (rebuilding the neighbour list whenever needed)."""
@@ -168,7 +170,7 @@ class Engine:
                 self.pos_build, self.row_start, self.partner, self.rev_start, self.rev_pair,
                 self.pair_xi, self.pair_force, self.pair_q, self.pair_half, self.wall_kind,
                 self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
-                self.wall_omega, g["wall_xi"], g["dissipated"], g["quat"])
+                self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"], g["quat"])
             self.step_count += done
             remaining -= done
             start_mid = bool(need)
@@ -215,6 +217,33 @@ class Engine:
         out = np.full((self.n_total,) + a.shape[1:], fill, dtype=np.float64)
         out[self.g["ids"]] = a
         return out
+
+    def contacts(self):
+        """Contacts now, for coarse-graining: (first id, second id, force on first (N), contact
+        point (m)). Grain-wall contacts have second id -1 - wall index. Needs contact_output."""
+        g = self.g
+        ids = g["ids"]
+        h = self.pair_half
+        rows = np.repeat(np.arange(self.n), np.diff(self.row_start))
+        k = np.nonzero(h >= 0.0)[0]
+        i, j = rows[k], self.partner[k]
+        d = g["pos"][i] - g["pos"][j]
+        n = d / np.linalg.norm(d, axis=1)[:, None]
+        point = g["pos"][i] - (g["radius"][i] - h[k])[:, None] * n
+        first, second, force, points = [ids[i]], [ids[j]], [self.pair_force[k]], [point]
+        wf = g["wall_force"]
+        if wf.shape[0] == self.n and wf.shape[1] > 0:
+            gi, w = np.nonzero(np.any(wf != 0.0, axis=2))
+            for a, b in zip(gi.tolist(), w.tolist()):
+                cx, cy, cz, _ = closest_point(self.wall_kind[b], *self.wall_point[b],
+                                              *self.wall_normal[b], self.wall_r_in[b],
+                                              self.wall_r_out[b], *g["pos"][a])
+                first.append(ids[a:a + 1])
+                second.append(np.array([-1 - b]))
+                force.append(wf[a, b][None, :])
+                points.append(np.array([[cx, cy, cz]]))
+        return (np.concatenate(first), np.concatenate(second), np.concatenate(force),
+                np.concatenate(points))
 
     # ---------------------------------------------------------------- checkpoints
     def state(self) -> dict[str, np.ndarray]:

@@ -19,7 +19,7 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
                    pos, vpred, wpred, force, torque, radius, mass,
                    row_start, partner, rev_start, rev_pair, pair_xi, pair_force, pair_q, pair_half,
                    wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-                   dissipated):
+                   wall_force, dissipated):
     """F and T on every grain at the current positions; adds each grain's dissipation (J)."""
     n = pos.shape[0]
     for i in prange(n):
@@ -31,7 +31,7 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
         if wall_kind.shape[0] > 0:
             wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(
                 i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal, wall_r_in,
-                wall_r_out, wall_omega, wall_xi, y_eff, g_eff, beta, mu, dt)
+                wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff, beta, mu, dt)
             fx += wfx
             fy += wfy
             fz += wfz
@@ -53,7 +53,7 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
             pos, vel, omega, vpred, wpred, force, torque, radius, mass, inv_mass, inv_inertia,
             pos_build, row_start, partner, rev_start, rev_pair, pair_xi, pair_force, pair_q,
             pair_half, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega,
-            wall_xi, dissipated, quat):
+            wall_xi, wall_force, dissipated, quat):
     """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
     n = pos.shape[0]
     done = 0
@@ -70,7 +70,7 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
         compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu, pos, vpred, wpred, force, torque,
                        radius, mass, row_start, partner, rev_start, rev_pair, pair_xi, pair_force,
                        pair_q, pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
-                       wall_r_out, wall_omega, wall_xi, dissipated)
+                       wall_r_out, wall_omega, wall_xi, wall_force, dissipated)
         for i in prange(n):
             kick(i, dt, vel, force, inv_mass)
         done += 1

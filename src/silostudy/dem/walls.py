@@ -96,8 +96,14 @@ def closest_point(kind, px, py, pz, ax, ay, az, r_in, r_out, x, y, z):
 
 @njit(cache=True, inline="always")
 def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal,
-                         wall_r_in, wall_r_out, wall_omega, wall_xi, y_eff, g_eff, beta, mu, dt):
-    """Force, torque and dissipated energy on grain i from every wall; updates wall_xi[i]."""
+                         wall_r_in, wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff,
+                         beta, mu, dt):
+    """Force, torque and dissipated energy on grain i from every wall; updates wall_xi[i].
+
+    When `wall_force` has rows (a scene asked for contact output) the force of each wall on the
+    grain is stored there too.
+    """
+    store = wall_force.shape[0] > 0
     fx = 0.0
     fy = 0.0
     fz = 0.0
@@ -134,6 +140,10 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
             wall_xi[i, w, 0] = 0.0
             wall_xi[i, w, 1] = 0.0
             wall_xi[i, w, 2] = 0.0
+            if store:
+                wall_force[i, w, 0] = 0.0
+                wall_force[i, w, 1] = 0.0
+                wall_force[i, w, 2] = 0.0
             continue
         dist = math.sqrt(dist2)
         nx = ddx / dist
@@ -162,6 +172,10 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
         wall_xi[i, w, 0] = xix
         wall_xi[i, w, 1] = xiy
         wall_xi[i, w, 2] = xiz
+        if store:
+            wall_force[i, w, 0] = gx
+            wall_force[i, w, 1] = gy
+            wall_force[i, w, 2] = gz
         fx += gx
         fy += gy
         fz += gz

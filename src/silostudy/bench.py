@@ -1,0 +1,152 @@
+"""`silostudy bench`: particle-steps per second on the standard benchmark scene.
+
+The scene: a settled bed of N grains (d = 5.8 mm, density 2655 kg/m^3, Y = 5e7 Pa, nu = 0.3,
+e = 0.9, mu = 0.5) in a cylinder of radius 4.75 cm on a closed flat bottom, gravity, dt = 1e-5 s,
+Hertz-Mindlin with tangential history. `--scene discharge` opens a 30 mm orifice in the bottom
+and turns it at 1 Hz. The settling of the bed (a real fill) is set-up and is not timed.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+#: particle-steps/s per core used for cost estimates when no measurement is at hand: the serial
+#: figure of `silostudy bench` on the settled scene, measured on the 2-core development machine
+REFERENCE_RATE = 3.0e6
+#: where `make bench` saves its result (`--save`) and `silostudy check` looks for it
+LAST_RESULT = Path("results") / "bench" / "last.json"
+
+
+def bench_study(n: int) -> dict:
+    """The study config of the benchmark scene for N grains."""
+    rc = 0.0475
+    d = 5.8e-3
+    # tall enough for the lattice the grains rain from (cubic lattice, ~0.38 packing)
+    height = max(0.1, 1.3 * n * (d * 1.12) ** 3 / (math.pi * (rc - d) ** 2) + 0.05)
+    return {
+        "study": "bench",
+        "material": {"youngs_modulus": 5e7, "poisson_ratio": 0.3, "restitution": 0.9,
+                     "friction": 0.5, "density": 2655.0},
+        "grains": {"diameter": d, "count": n},
+        "silo": {"radius": rc, "height": height},
+        "time_step": 1e-5,
+        "neighbour_skin": 0.25 * d,
+        "fill": {"seeds": [1], "min_time": 0.15, "max_time": 3.0},
+        "discharge": {"duration": 1.0},
+        "sweep": {"diameters": [0.03], "frequencies": [1.0]},
+    }
+
+
+def measured_rate():
+    """(rate, source) of the last saved serial settled benchmark, or (None, None)."""
+    try:
+        r = json.loads(LAST_RESULT.read_text())
+        if r.get("threads") == 1:
+            return float(r["particle_steps_per_s"]), f"silostudy bench, {r.get('date', '?')}"
+    except (OSError, ValueError, KeyError):
+        pass
+    return None, None
+
+
+def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
+    """Set up the benchmark scene, time `steps` steps, return the figures."""
+    import numba
+
+    from .silo.config import study_from_dict
+    from .silo.geometry import silo_walls
+    from .silo.protocol import _engine, fill
+
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    study = study_from_dict(bench_study(n))
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        filled = fill(study, 1, Path(tmp) / "fill.nc", log=open(os.devnull, "w"))
+    setup = time.perf_counter() - t0
+    walls = silo_walls(study.silo_radius)
+    sink = None
+    if scene == "discharge":
+        walls = silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0)
+        sink = -3 * study.diameter
+    engine = _engine(study, filled.position.values, filled.velocity.values,
+                     filled.angular_velocity.values, walls, sink_z=sink)
+    engine.run(10)  # compiled already by the fill; warm caches
+    grains_before = engine.n
+    rebuilds0 = engine.rebuilds
+    rebuild_time = 0.0
+    original = engine._rebuild
+
+    def timed_rebuild():
+        nonlocal rebuild_time
+        t = time.perf_counter()
+        original()
+        rebuild_time += time.perf_counter() - t
+
+    engine._rebuild = timed_rebuild
+    grain_steps = 0
+    t1 = time.perf_counter()
+    chunk = max(1, steps // 20)
+    done = 0
+    while done < steps:
+        k = min(chunk, steps - done)
+        n_now = engine.n
+        engine.run(k)
+        grain_steps += k * 0.5 * (n_now + engine.n)
+        done += k
+    elapsed = time.perf_counter() - t1
+    engine._rebuild = original
+    # breakdown: the force kernel alone, with and without walls, on the final state
+    reps = 20
+    t2 = time.perf_counter()
+    for _ in range(reps):
+        engine._forces()
+    forces = (time.perf_counter() - t2) / reps * steps
+    saved_kind = engine.wall_kind
+    engine.wall_kind = saved_kind[:0]
+    t3 = time.perf_counter()
+    for _ in range(reps):
+        engine._forces()
+    pairs = (time.perf_counter() - t3) / reps * steps
+    engine.wall_kind = saved_kind
+    contacts = int(np.count_nonzero(engine.pair_half >= 0.0))
+    rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return {
+        "scene": scene, "particles": n, "grains_at_end": engine.n, "steps": steps,
+        "threads": threads, "threading_layer": numba.threading_layer(),
+        "particle_steps_per_s": grain_steps / elapsed, "steps_per_s": steps / elapsed,
+        "wall_time_s": elapsed, "setup_time_s": setup,
+        "contacts_per_grain": 2.0 * contacts / max(engine.n, 1),
+        "neighbour_pairs_per_grain": len(engine.partner) / max(engine.n, 1),
+        "neighbour_rebuilds": engine.rebuilds - rebuilds0,
+        "peak_rss_mb": rss_kb / 1024.0,
+        "breakdown_s": {"neighbour_search": rebuild_time,
+                        "grain_contacts": pairs,
+                        "walls": max(forces - pairs, 0.0),
+                        "integration_and_overhead": max(elapsed - rebuild_time - forces, 0.0)},
+        "grains_in_silo_start": grains_before,
+        "date": time.strftime("%Y-%m-%d"),
+    }
+
+
+def main(args) -> None:
+    result = run_bench(args.particles, args.steps, args.threads, args.scene)
+    if args.save:
+        path = Path(args.save)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(result, indent=1))
+    if args.json:
+        print(json.dumps(result, indent=1))
+    else:
+        print(f"{result['particle_steps_per_s']:.4g} particle-steps/s "
+              f"({result['steps_per_s']:.4g} steps/s, N = {args.particles}, "
+              f"{args.threads} thread(s), {result['threading_layer']})")
+        print(f"contacts per grain {result['contacts_per_grain']:.2f}, neighbour rebuilds "
+              f"{result['neighbour_rebuilds']}, peak RSS {result['peak_rss_mb']:.0f} MB")
+        for k, v in result["breakdown_s"].items():
+            print(f"  {k:26s} {v:8.3f} s")

@@ -1,0 +1,87 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: silostudy study config
+description: >
+  A silo discharge study: material, grains, silo, numerics, fill and discharge protocols, the
+  (D, f) sweep and the reducers. SI units throughout (m, s, Hz, Pa, kg/m^3).
+type: object
+additionalProperties: false
+required: [study, material, grains, silo, time_step, fill, discharge, sweep]
+properties:
+  study: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: "name of the results folder results/<study>/"}
+  material:
+    type: object
+    additionalProperties: false
+    required: [youngs_modulus, poisson_ratio, restitution, friction, density]
+    properties:
+      youngs_modulus: {type: number, exclusiveMinimum: 0, description: "Pa, > 0"}
+      poisson_ratio: {type: number, minimum: -0.99, exclusiveMaximum: 0.5, description: "[-0.99, 0.5)"}
+      shear_modulus: {type: number, exclusiveMinimum: 0, description: "Pa, > 0"}
+      restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]"}
+      friction: {type: number, minimum: 0, description: ">= 0"}
+      density: {type: number, exclusiveMinimum: 0, description: "kg/m^3, > 0"}
+  grains:
+    type: object
+    additionalProperties: false
+    required: [diameter, count]
+    properties:
+      diameter: {type: number, exclusiveMinimum: 0, description: "m, > 0"}
+      count: {type: integer, minimum: 1, description: "number of grains N >= 1"}
+  silo:
+    type: object
+    additionalProperties: false
+    required: [radius, height]
+    properties:
+      radius: {type: number, exclusiveMinimum: 0, description: "Rc in m, > 0"}
+      height: {type: number, exclusiveMinimum: 0, description: "h in m, > 0"}
+  time_step: {type: number, exclusiveMinimum: 0, description: "s, > 0 and at most 0.2 of the Hertz collision time"}
+  neighbour_skin: {type: number, exclusiveMinimum: 0, description: "m, > 0 (default d / 4)"}
+  threads: {type: integer, minimum: 1, description: "Numba threads per simulation job, >= 1"}
+  checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall-clock s between checkpoints, > 0"}
+  fill:
+    type: object
+    additionalProperties: false
+    required: [seeds]
+    properties:
+      seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, description: "one fill per seed; a replicate is a discharge from another seed's fill"}
+      settle_kinetic_energy: {type: number, exclusiveMinimum: 0, description: "J per grain, > 0: settled when the mean kinetic energy per grain is below it (default 1e-3 m g d)"}
+      min_time: {type: number, minimum: 0, description: "s, >= 0"}
+      max_time: {type: number, exclusiveMinimum: 0, description: "s, > 0: a fill that has not settled by then is an error"}
+  discharge:
+    type: object
+    additionalProperties: false
+    required: [duration]
+    properties:
+      duration: {type: number, exclusiveMinimum: 0, description: "s of discharge, > 0"}
+      stop_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]: stop once this fraction of the mass has left"}
+      record_interval: {type: number, exclusiveMinimum: 0, description: "s between M(t) records, > 0 (default 1e-3)"}
+      sink_depth: {type: number, exclusiveMinimum: 0, description: "m below the orifice where grains are removed, > 0 (default 3 d)"}
+      clog_time: {type: number, exclusiveMinimum: 0, description: "s without a grain leaving that counts as a clog, > 0"}
+      snapshots:
+        type: object
+        additionalProperties: false
+        properties:
+          interval: {type: number, exclusiveMinimum: 0, description: "s, > 0"}
+          start: {type: number, minimum: 0, description: "s, >= 0"}
+          contacts: {type: boolean}
+          region_radius: {type: number, exclusiveMinimum: 0, description: "m, > 0: keep grains within this distance of the axis"}
+          region_height: {type: number, exclusiveMinimum: 0, description: "m, > 0: keep grains below this height"}
+  sweep:
+    type: object
+    additionalProperties: false
+    required: [diameters, frequencies]
+    properties:
+      diameters: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: "orifice diameters D in m, each > 0"}
+      frequencies: {type: array, items: {type: number, minimum: 0}, minItems: 1, description: "bottom rotation frequencies f in Hz, each >= 0"}
+      replicates: {type: integer, minimum: 1, description: ">= 1 and at most the number of fill seeds"}
+  flowrate:
+    type: object
+    additionalProperties: false
+    properties:
+      window: {type: number, exclusiveMinimum: 0, description: "s, > 0: length of the windows for the CI"}
+      skip: {type: number, minimum: 0, description: "s, >= 0: initial transient left out"}
+  figures:
+    type: object
+    additionalProperties: true
+  coarse_graining:
+    type: object
+    additionalProperties: true

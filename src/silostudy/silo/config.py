@@ -1,0 +1,130 @@
+"""The study config: validation, defaults, and the scene pieces the silo protocols need."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..io import config_hash
+from ..material import Material, grain_mass, hertz_collision_time
+from ..scene import DT_LIMIT_FRACTION, check_time_step, material_from
+from ..validate import ConfigError, check, read_yaml
+
+G = 9.81
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study config with every default filled in (SI units)."""
+
+    doc: dict
+    material: Material
+    diameter: float
+    count: int
+    silo_radius: float
+    silo_height: float
+    time_step: float
+    skin: float
+    threads: int
+    checkpoint_interval: float
+    settle_kinetic_energy: float
+    fill_min_time: float
+    fill_max_time: float
+    duration: float
+    stop_fraction: float
+    record_interval: float
+    sink_depth: float
+    clog_time: float
+    snapshots: dict
+
+    @property
+    def radius(self) -> float:
+        return 0.5 * self.diameter
+
+    @property
+    def grain_mass(self) -> float:
+        return grain_mass(self.radius, self.material.density)
+
+    def impact_speed(self) -> float:
+        """Free fall over the silo height: the fastest impacts of the protocol (m/s)."""
+        return math.sqrt(2.0 * G * self.silo_height)
+
+    def collision_time(self) -> float:
+        return hertz_collision_time(self.material, self.radius, self.impact_speed())
+
+    def physics_hash(self) -> str:
+        """Hash of everything a fill depends on (not the sweep, not the reducers)."""
+        keys = ("material", "grains", "silo", "time_step", "neighbour_skin", "fill")
+        return config_hash({k: self.doc.get(k) for k in keys})
+
+    def discharge_hash(self) -> str:
+        keys = ("material", "grains", "silo", "time_step", "neighbour_skin", "fill", "discharge")
+        return config_hash({k: self.doc.get(k) for k in keys})
+
+
+def study_from_dict(doc: dict) -> Study:
+    """Validate a study mapping (schema plus cross-checks) and fill in the defaults."""
+    check(doc, "study", "study config")
+    d = float(doc["grains"]["diameter"])
+    material = material_from(doc["material"])
+    fill = doc["fill"]
+    dis = doc["discharge"]
+    m = grain_mass(d / 2, material.density)
+    rc = float(doc["silo"]["radius"])
+    if rc < d:
+        raise ConfigError(f"key 'silo.radius': {rc} m is smaller than a grain diameter; allowed: "
+                          f">= {d} m")
+    for D in doc["sweep"]["diameters"]:
+        if D >= 2 * rc:
+            raise ConfigError(f"key 'sweep.diameters': {D} m does not fit the silo; allowed: "
+                              f"< 2 * silo.radius = {2 * rc} m")
+    reps = int(doc["sweep"].get("replicates", 1))
+    if reps > len(fill["seeds"]):
+        raise ConfigError(f"key 'sweep.replicates': {reps}; allowed: at most the number of "
+                          f"fill.seeds ({len(fill['seeds'])})")
+    study = Study(
+        doc=doc, material=material, diameter=d, count=int(doc["grains"]["count"]),
+        silo_radius=rc, silo_height=float(doc["silo"]["height"]),
+        time_step=float(doc["time_step"]), skin=float(doc.get("neighbour_skin", d / 4)),
+        threads=int(doc.get("threads", 1)),
+        checkpoint_interval=float(doc.get("checkpoint_interval", 300.0)),
+        settle_kinetic_energy=float(fill.get("settle_kinetic_energy", 1e-3 * m * G * d)),
+        fill_min_time=float(fill.get("min_time", 0.1)),
+        fill_max_time=float(fill.get("max_time", 3.0)),
+        duration=float(dis["duration"]), stop_fraction=float(dis.get("stop_fraction", 1.0)),
+        record_interval=float(dis.get("record_interval", 1e-3)),
+        sink_depth=float(dis.get("sink_depth", 3 * d)),
+        clog_time=float(dis.get("clog_time", 0.5)),
+        snapshots=dict(dis.get("snapshots", {})))
+    check_time_step(study.time_step, study.collision_time())
+    return study
+
+
+def load_study(path: str | Path) -> Study:
+    return study_from_dict(read_yaml(path))
+
+
+def describe_study(doc: dict) -> str:
+    """What `silostudy check CONFIG` prints for a study config: sizes, dt check, cost estimate."""
+    from ..bench import REFERENCE_RATE, measured_rate
+    s = study_from_dict(doc)
+    tc = s.collision_time()
+    sweep = doc["sweep"]
+    runs = len(sweep["diameters"]) * len(sweep["frequencies"]) * int(sweep.get("replicates", 1))
+    steps = s.duration / s.time_step
+    rate, source = measured_rate()
+    if rate is None:
+        rate, source = REFERENCE_RATE, "the reference figure in silostudy.bench"
+    hours = s.count * steps / rate / 3600.0
+    lines = [
+        f"study '{doc['study']}' OK: N = {s.count} grains of d = {s.diameter * 1e3:.2f} mm, "
+        f"silo Rc = {s.silo_radius * 1e3:.1f} mm (Rc/d = {s.silo_radius / s.diameter:.1f}), "
+        f"h = {s.silo_height * 1e3:.0f} mm",
+        f"Hertz collision time at {s.impact_speed():.2f} m/s impact: {tc:.3g} s; "
+        f"dt / t_collision = {s.time_step / tc:.4f} (refused above {DT_LIMIT_FRACTION})",
+        f"{runs} discharge runs of {s.duration:g} s = {steps:.3g} steps each, "
+        f"{s.count * steps:.3g} particle-steps each (upper bound: grains leave)",
+        f"estimated cost of one run at {rate:.3g} particle-steps/s per core ({source}): "
+        f"{hours:.3g} core-hours; whole sweep {hours * runs:.3g} core-hours",
+    ]
+    return "\n".join(lines)

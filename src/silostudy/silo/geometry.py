@@ -1,0 +1,55 @@
+"""The silo's walls and the initial placement of grains in it.
+
+The bottom is the plane z = 0, the silo axis is the z axis. The orifice of diameter D is a hole
+centred in the bottom plate; its rim is a real edge contact (see dem.walls). A closed bottom (the
+plug of the fill) is the same plate without a hole, so no rim test is paid for.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..dem.walls import WallSet
+from ..validate import ConfigError
+
+BOTTOM = 0  # index of the bottom plate in the silo's WallSet
+LATERAL = 1
+
+
+def silo_walls(radius: float, orifice_diameter: float = 0.0, omega: float = 0.0) -> WallSet:
+    """Bottom plate (hole of diameter `orifice_diameter`, rotating at `omega` rad/s about +z) and
+    the lateral cylinder of `radius` (m) at rest."""
+    walls = WallSet()
+    walls.add_plate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), r_in=0.5 * orifice_diameter, omega=omega)
+    walls.add_cylinder((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), radius)
+    return walls
+
+
+def lattice_in_cylinder(count: int, grain_radius: float, silo_radius: float, height: float,
+                        seed: int, gap: float = 0.03) -> np.ndarray:
+    """`count` non-overlapping centres on the lowest sites of a jittered cubic lattice in the silo.
+
+    Raises ConfigError when fewer than `count` sites fit below `height`.
+    """
+    rng = np.random.default_rng(seed)
+    spacing = 2.0 * grain_radius * (1.0 + 2.0 * gap)
+    reach = silo_radius - grain_radius * (1.0 + gap)
+    k = np.arange(-int(reach / spacing), int(reach / spacing) + 1) * spacing
+    x, y = np.meshgrid(k, k, indexing="ij")
+    inside = x ** 2 + y ** 2 <= reach ** 2
+    layer = np.c_[x[inside], y[inside]]
+    per_layer = len(layer)
+    layers = int(np.floor((height - 2.0 * grain_radius * (1.0 + gap)) / spacing)) + 1
+    capacity = per_layer * max(layers, 0)
+    if capacity < count:
+        raise ConfigError(f"key 'grains.count': {count} grains cannot be placed in the silo "
+                          f"(radius {silo_radius} m, height {height} m); allowed: at most "
+                          f"{capacity} for this grain size")
+    n_layers = -(-count // per_layer)
+    z = grain_radius * (1.0 + gap) + np.arange(n_layers) * spacing
+    pos = np.concatenate([np.c_[layer, np.full(per_layer, zz)] for zz in z])
+    # the top layer is partly filled: pick its sites at random
+    full = (n_layers - 1) * per_layer
+    top = full + rng.choice(per_layer, size=count - full, replace=False)
+    pos = np.concatenate([pos[:full], pos[np.sort(top)]])
+    pos += rng.uniform(-gap, gap, size=pos.shape) * grain_radius
+    return pos

@@ -1,0 +1,297 @@
+"""The silo protocol on top of the engine: fill (rain and settle), then discharge (M(t), clogs).
+
+Both commands checkpoint the whole state atomically at a wall-clock interval; rerunning the same
+command after a kill resumes from the checkpoint and ends with outputs equal bit for bit to those
+of an uninterrupted run (the run is deterministic for a given thread count).
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .. import __version__
+from ..dem.engine import Engine
+from ..io import SnapshotWriter, load_checkpoint, save_checkpoint, write_netcdf
+from ..progress import Progress
+from ..scene import check_time_step
+from ..validate import ConfigError
+from .config import G, Study, load_study
+from .geometry import BOTTOM, lattice_in_cylinder, silo_walls
+from .record import CLOGGED, EMPTIED, FINISHED, FLOWING, DischargeRecorder
+
+
+class Checkpointer:
+    """Saves engine + protocol state every `interval` wall-clock seconds, atomically."""
+
+    def __init__(self, path: Path, interval: float, config: str) -> None:
+        self.path = path
+        self.interval = interval
+        self.config = config
+        self.last = time.perf_counter()
+
+    def load(self):
+        if not self.path.exists():
+            return None
+        return load_checkpoint(self.path, self.config)
+
+    def maybe_save(self, arrays_fn, meta: dict) -> bool:
+        if time.perf_counter() - self.last < self.interval:
+            return False
+        save_checkpoint(self.path, arrays_fn(), {**meta, "config_hash": self.config})
+        self.last = time.perf_counter()
+        return True
+
+    def done(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
+def _set_threads(study: Study) -> None:
+    import numba
+    numba.set_num_threads(min(study.threads, numba.config.NUMBA_NUM_THREADS))
+
+
+def _engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
+            contact_output=False) -> Engine:
+    m = study.material
+    from ..dem.engine import ContactParameters
+    contact = ContactParameters(m.effective_youngs_modulus, m.effective_shear_modulus,
+                                m.damping_beta, m.friction)
+    return Engine(pos, study.radius, m.density, contact, walls or silo_walls(study.silo_radius),
+                  study.time_step, (0.0, 0.0, -G), vel, omega, skin=study.skin, sink_z=sink_z,
+                  contact_output=contact_output)
+
+
+def _attrs(study: Study, **extra) -> dict:
+    doc = study.doc
+    a = {"silostudy_version": __version__, "study": doc["study"], "n_grains": study.count,
+         "grain_diameter": study.diameter, "silo_radius": study.silo_radius,
+         "silo_height": study.silo_height, "time_step": study.time_step,
+         "youngs_modulus": study.material.youngs_modulus,
+         "poisson_ratio": study.material.poisson_ratio,
+         "shear_modulus": study.material.shear, "restitution": study.material.restitution,
+         "friction": study.material.friction, "density": study.material.density,
+         "physics_hash": study.physics_hash()}
+    a.update(extra)
+    return a
+
+
+# ------------------------------------------------------------------------------------------ fill
+def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | None = None,
+         log=sys.stderr) -> xr.Dataset:
+    """Rain N grains into the closed silo and let them settle; write and return fill.nc.
+
+    Settled means: the mean kinetic energy per grain is below `fill.settle_kinetic_energy`
+    (default 1e-3 m g d) after at least `fill.min_time`. Not settled by `fill.max_time` is an error.
+    """
+    out = Path(out)
+    _set_threads(study)
+    rng_pos = lattice_in_cylinder(study.count, study.radius, study.silo_radius, study.silo_height,
+                                  seed)
+    rng = np.random.default_rng(seed + 7919)
+    vel = rng.normal(scale=0.05, size=rng_pos.shape)
+    engine = _engine(study, rng_pos, vel)
+    ckpt = Checkpointer(out.with_name(out.name + ".ckpt"),
+                        checkpoint_every or study.checkpoint_interval,
+                        study.physics_hash() + f"-seed{seed}")
+    saved = ckpt.load()
+    if saved is not None:
+        engine.restore(saved[0])
+        print(f"[fill] resumed from {ckpt.path} at t = {engine.time:.4f} s", file=log)
+    chunk = max(1, int(round(0.005 / study.time_step)))
+    progress = Progress("fill", study.fill_max_time, stream=log)
+    while True:
+        engine.run(chunk)
+        progress.add_work(chunk * engine.n)
+        ke = 0.5 * float(np.sum(engine.mass[:, None] * engine.vel ** 2)) / engine.n
+        progress.update(engine.time, f"mean KE per grain {ke:.3g} J "
+                                     f"(settled below {study.settle_kinetic_energy:.3g} J)")
+        if engine.time >= study.fill_min_time and ke < study.settle_kinetic_energy:
+            break
+        if engine.time >= study.fill_max_time:
+            raise RuntimeError(f"fill did not settle within fill.max_time = {study.fill_max_time} s "
+                               f"(mean KE per grain {ke:.3g} J > {study.settle_kinetic_energy:.3g} J)")
+        ckpt.maybe_save(engine.state, {"kind": "fill", "seed": seed})
+    pos = engine.by_id("pos")
+    bed_top = float(np.quantile(pos[:, 2], 0.98))
+    ds = xr.Dataset(
+        {"position": (("grain", "xyz"), pos, {"units": "m"}),
+         "velocity": (("grain", "xyz"), engine.by_id("vel"), {"units": "m s-1"}),
+         "angular_velocity": (("grain", "xyz"), engine.by_id("omega_full"), {"units": "rad s-1"}),
+         "radius": (("grain",), engine.by_id("radius"), {"units": "m"})},
+        attrs=_attrs(study, seed=seed, settle_time=engine.time, mean_kinetic_energy=ke,
+                     settle_kinetic_energy=study.settle_kinetic_energy, bed_height=bed_top,
+                     max_overlap=engine.max_overlap()))
+    write_netcdf(ds, out)
+    ckpt.done()
+    progress.update(engine.time, "settled", force=True)
+    return ds
+
+
+def fill_command(config: str, out: str, seed: int | None = None,
+                 checkpoint_every: float | None = None) -> None:
+    study = load_study(config)
+    fill(study, study.doc["fill"]["seeds"][0] if seed is None else seed, out, checkpoint_every)
+
+
+# ------------------------------------------------------------------------------------- discharge
+def _load_fill(study: Study, path: Path) -> xr.Dataset:
+    if not path.is_file():
+        raise ConfigError(f"no such fill file: {path}")
+    ds = xr.load_dataset(path)
+    if ds.attrs.get("physics_hash") != study.physics_hash():
+        raise ConfigError(f"fill {path} was made with other physics (material, grains, silo, "
+                          "time step or fill settings differ from this config); run `silostudy fill` "
+                          "again")
+    return ds
+
+
+def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: float,
+              out_dir: str | Path, checkpoint_every: float | None = None,
+              log=sys.stderr) -> xr.Dataset:
+    """Open an orifice of `diameter` (m), turn the bottom at `frequency` (Hz); write discharge.nc.
+
+    Runs for `discharge.duration` or until `discharge.stop_fraction` of the mass has left; with
+    f = 0 a clog (no grain leaving for `discharge.clog_time`) ends the run as `clogged`.
+    """
+    if not diameter > 0:
+        raise ConfigError(f"--diameter {diameter}: allowed: > 0 m")
+    if diameter >= 2 * study.silo_radius:
+        raise ConfigError(f"--diameter {diameter}: allowed: < 2 * silo.radius = "
+                          f"{2 * study.silo_radius} m")
+    if not frequency >= 0:
+        raise ConfigError(f"--frequency {frequency}: allowed: >= 0 Hz")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    _set_threads(study)
+    filled = _load_fill(study, Path(fill_path))
+    omega = 2.0 * math.pi * frequency
+    # the bottom moves at omega r: the fastest impacts may be faster than free fall
+    rim_speed = omega * study.silo_radius
+    from ..material import hertz_collision_time
+    check_time_step(study.time_step, hertz_collision_time(
+        study.material, study.radius, max(study.impact_speed(), rim_speed)))
+    snaps = study.snapshots
+    want_snapshots = "interval" in snaps
+    engine = _engine(study, filled.position.values, filled.velocity.values,
+                     filled.angular_velocity.values,
+                     silo_walls(study.silo_radius, diameter, omega), sink_z=-study.sink_depth,
+                     contact_output=want_snapshots and bool(snaps.get("contacts", False)))
+    recorder = DischargeRecorder(engine.by_id("mass", 0.0), study.clog_time)
+    tag = f"{study.discharge_hash()}-D{diameter!r}-f{frequency!r}-{filled.attrs.get('seed')}"
+    ckpt = Checkpointer(out / "checkpoint.npz", checkpoint_every or study.checkpoint_interval, tag)
+    writer = None
+    snap_every = int(round(snaps["interval"] / study.time_step)) if want_snapshots else 0
+    snap_start = int(round(snaps.get("start", 0.0) / study.time_step))
+    status = FLOWING
+    saved = ckpt.load()
+    if saved is not None:
+        arrays, meta = saved
+        engine.restore(arrays)
+        recorder.restore(arrays)
+        status = meta["status"]
+        print(f"[discharge] resumed from {ckpt.path} at t = {engine.time:.4f} s", file=log)
+    if want_snapshots:
+        writer = _snapshot_writer(out, engine, study, diameter, frequency, resume=saved is not None)
+        if saved is not None:
+            writer.seek(int(saved[1]["snapshots"]))
+    k_rec = max(1, int(round(study.record_interval / study.time_step)))
+    total = int(round(study.duration / study.time_step))
+    if saved is None:
+        recorder.record(0.0, engine.ids, engine.pos[:, 2], engine.removed_ids)
+    progress = Progress(f"discharge D={diameter * 1e3:.1f}mm f={frequency:g}Hz", study.duration,
+                        stream=log)
+    while status == FLOWING:
+        step = engine.step_count
+        nxt = min(total, (step // k_rec + 1) * k_rec)
+        if writer is not None and snap_every:
+            nxt = min(nxt, max(snap_start, (step // snap_every + 1) * snap_every))
+        engine.run(nxt - step)
+        progress.add_work((nxt - step) * engine.n)
+        if engine.step_count % k_rec == 0 or engine.step_count == total:
+            recorder.record(engine.time, engine.ids, engine.pos[:, 2], engine.removed_ids)
+        if writer is not None and engine.step_count >= snap_start and \
+                engine.step_count % snap_every == 0:
+            _write_snapshot(writer, engine, snaps)
+        if recorder.discharged_fraction >= study.stop_fraction - 1e-12:
+            status = EMPTIED
+        elif recorder.clogged and frequency == 0.0:
+            status = CLOGGED
+        elif engine.step_count >= total:
+            status = FINISHED
+        progress.update(engine.time, f"grains left {recorder.in_silo[-1]}  "
+                                     f"M = {recorder.mass[-1]:.4f} kg")
+        if status == FLOWING:
+            ckpt.maybe_save(lambda: {**engine.state(), **recorder.state()},
+                            {"kind": "discharge", "status": status,
+                             "snapshots": writer.count if writer else 0})
+    if writer is not None:
+        writer.close()
+    ds = _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine)
+    write_netcdf(ds, out / "discharge.nc")
+    ckpt.done()
+    progress.update(engine.time, f"status {status}", force=True)
+    return ds
+
+
+def _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine) -> xr.Dataset:
+    n_clogs = len(recorder.clog_start)
+    return xr.Dataset(
+        {"discharged_mass": ("time", np.array(recorder.mass),
+                             {"units": "kg", "long_name": "mass of grains whose centre has "
+                                                         "crossed z = 0"}),
+         "grains_in_silo": ("time", np.array(recorder.in_silo, dtype=np.int64),
+                            {"units": "1"}),
+         "clog_start": ("clog", np.array(recorder.clog_start, dtype=float), {"units": "s"}),
+         "clog_end": ("clog", np.array(recorder.clog_end, dtype=float),
+                      {"units": "s", "long_name": "time the clog broke (NaN: it held)"})},
+        coords={"time": ("time", np.array(recorder.times), {"units": "s"})},
+        attrs=_attrs(study, status=status, orifice_diameter=diameter,
+                     rotation_frequency=frequency, seed=int(filled.attrs.get("seed", -1)),
+                     total_mass=recorder.total_mass, clogs=n_clogs,
+                     record_interval=study.record_interval, duration=study.duration,
+                     discharge_hash=study.discharge_hash(), steps=engine.step_count,
+                     neighbour_rebuilds=engine.rebuilds))
+
+
+def _snapshot_writer(out: Path, engine: Engine, study: Study, diameter, frequency,
+                     resume: bool) -> SnapshotWriter:
+    fields = {"position": (3, "m", "grain centre"),
+              "velocity": (3, "m s-1", "grain velocity"),
+              "angular_velocity": (3, "rad s-1", "grain angular velocity")}
+    return SnapshotWriter(out / "snapshots.nc", engine.n_total, fields,
+                          _attrs(study, orifice_diameter=diameter, rotation_frequency=frequency,
+                                 grain_radius=study.radius,
+                                 contacts=int(engine.g["wall_force"].shape[0] > 0),
+                                 snapshot_interval=study.snapshots["interval"]),
+                          resume=resume)
+
+
+def _write_snapshot(writer: SnapshotWriter, engine: Engine, snaps: dict) -> None:
+    values = {"position": engine.by_id("pos"), "velocity": engine.by_id("vel"),
+              "angular_velocity": engine.by_id("omega_full")}
+    keep = np.ones(engine.n_total, dtype=bool)
+    pos = values["position"]
+    if "region_radius" in snaps:
+        keep &= np.hypot(pos[:, 0], pos[:, 1]) <= snaps["region_radius"]
+    if "region_height" in snaps:
+        keep &= pos[:, 2] <= snaps["region_height"]
+    keep &= np.isfinite(pos[:, 0])
+    for k in values:
+        values[k][~keep] = np.nan
+    contacts = None
+    if engine.g["wall_force"].shape[0] > 0:
+        first, second, force, point = engine.contacts()
+        sel = keep[first] | np.where(second >= 0, keep[np.maximum(second, 0)], False)
+        contacts = (first[sel], second[sel], force[sel], point[sel])
+    writer.append(engine.time, values, contacts)
+
+
+def discharge_command(config: str, fill_path: str, diameter: float, frequency: float, out: str,
+                      checkpoint_every: float | None = None) -> None:
+    study = load_study(config)
+    discharge(study, fill_path, diameter, frequency, out, checkpoint_every)
