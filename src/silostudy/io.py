@@ -11,6 +11,7 @@ import hashlib
 import io as _io
 import json
 import os
+import shutil
 from pathlib import Path
 
 import netCDF4
@@ -54,9 +55,12 @@ class SnapshotWriter:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = partial_path(self.path)
+        self.saved = self.path.with_name(self.path.name + ".ckpt")
         self.count = 0
         self.contact_offset = 0
-        if resume and self.tmp.exists():
+        if resume and self.saved.exists():
+            # HDF5 files are not crash-safe: resume from the copy made at the last checkpoint
+            shutil.copyfile(self.saved, self.tmp)
             self.ds = netCDF4.Dataset(self.tmp, "a")
             return
         self.ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
@@ -123,10 +127,19 @@ class SnapshotWriter:
         self.count += 1
         self.ds.sync()
 
+    def checkpoint(self) -> None:
+        """Copy the file as it is now next to the checkpoint (atomically); call before saving one."""
+        self.ds.close()
+        tmp = partial_path(self.saved)
+        shutil.copyfile(self.tmp, tmp)
+        os.replace(tmp, self.saved)
+        self.ds = netCDF4.Dataset(self.tmp, "a")
+
     def close(self, finish: bool = True) -> None:
         self.ds.close()
         if finish:
             os.replace(self.tmp, self.path)
+            self.saved.unlink(missing_ok=True)
 
 
 def _attr(v):

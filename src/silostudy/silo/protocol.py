@@ -39,9 +39,12 @@ class Checkpointer:
             return None
         return load_checkpoint(self.path, self.config)
 
-    def maybe_save(self, arrays_fn, meta: dict) -> bool:
+    def maybe_save(self, arrays_fn, meta: dict, before=None) -> bool:
+        """Save if the interval has passed; `before()` runs first (e.g. the snapshot file's copy)."""
         if time.perf_counter() - self.last < self.interval:
             return False
+        if before is not None:
+            before()
         save_checkpoint(self.path, arrays_fn(), {**meta, "config_hash": self.config})
         self.last = time.perf_counter()
         return True
@@ -228,7 +231,8 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         if status == FLOWING:
             ckpt.maybe_save(lambda: {**engine.state(), **recorder.state()},
                             {"kind": "discharge", "status": status,
-                             "snapshots": writer.count if writer else 0})
+                             "snapshots": writer.count if writer else 0},
+                            before=writer.checkpoint if writer else None)
     if writer is not None:
         writer.close()
     ds = _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine)
