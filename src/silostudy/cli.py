@@ -47,13 +47,15 @@ def _cmd_bench(a) -> None:
 
 def _cmd_fill(a) -> None:
     from .silo.protocol import fill_command
-    fill_command(a.config, a.out, seed=a.seed, checkpoint_every=a.checkpoint_every)
+    fill_command(a.config, a.out, seed=a.seed, checkpoint_every=a.checkpoint_every,
+                 threads=a.threads)
 
 
 def _cmd_discharge(a) -> None:
     from .silo.protocol import discharge_command
     discharge_command(a.config, a.fill, a.diameter, a.frequency, a.out,
-                      checkpoint_every=a.checkpoint_every)
+                      checkpoint_every=a.checkpoint_every, threads=a.threads,
+                      snapshots=a.snapshots)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -84,6 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", required=True)
     f.add_argument("--checkpoint-every", type=float, default=None,
                    help="wall-clock seconds between checkpoints (default: the config's)")
+    f.add_argument("--threads", type=int, default=None, help="Numba threads (default: config's)")
     f.set_defaults(func=_cmd_fill)
 
     d = sub.add_parser("discharge", help="open the orifice, rotate the bottom, record M(t)")
@@ -93,6 +96,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--frequency", type=float, required=True, help="bottom rotation f in Hz")
     d.add_argument("--out", required=True)
     d.add_argument("--checkpoint-every", type=float, default=None)
+    d.add_argument("--threads", type=int, default=None, help="Numba threads (default: config's)")
+    d.add_argument("--snapshots", choices=["config", "off"], default="config",
+                   help="write snapshots as discharge.snapshots says, or not at all")
     d.set_defaults(func=_cmd_discharge)
     return p
 

@@ -5,7 +5,7 @@ description: >
   (D, f) sweep and the reducers. SI units throughout (m, s, Hz, Pa, kg/m^3).
 type: object
 additionalProperties: false
-required: [study, material, grains, silo, time_step, fill, discharge, sweep]
+required: [study, material, grains, silo, time_step, fill]
 properties:
   study: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: "name of the results folder results/<study>/"}
   material:
@@ -73,12 +73,17 @@ properties:
       diameters: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: "orifice diameters D in m, each > 0"}
       frequencies: {type: array, items: {type: number, minimum: 0}, minItems: 1, description: "bottom rotation frequencies f in Hz, each >= 0"}
       replicates: {type: integer, minimum: 1, description: ">= 1 and at most the number of fill seeds"}
+      snapshot_runs:
+        type: array
+        description: "[D, f] pairs (m, Hz) whose discharges also write snapshots (coarse-graining)"
+        items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
   flowrate:
     type: object
     additionalProperties: false
     properties:
       window: {type: number, exclusiveMinimum: 0, description: "s, > 0: length of the windows for the CI"}
       skip: {type: number, minimum: 0, description: "s, >= 0: initial transient left out"}
+      max_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]: windows end once this fraction of the mass has left"}
   figures:
     type: object
     additionalProperties: true

@@ -54,31 +54,46 @@ class Study:
 
     def physics_hash(self) -> str:
         """Hash of everything a fill depends on (not the sweep, not the reducers)."""
-        keys = ("material", "grains", "silo", "time_step", "neighbour_skin", "fill")
-        return config_hash({k: self.doc.get(k) for k in keys})
+        return config_hash({k: self.doc.get(k) for k in PHYSICS_KEYS})
 
     def discharge_hash(self) -> str:
-        keys = ("material", "grains", "silo", "time_step", "neighbour_skin", "fill", "discharge")
-        return config_hash({k: self.doc.get(k) for k in keys})
+        """Hash of everything a discharge depends on (the fill's physics and the protocol)."""
+        return config_hash({k: self.doc.get(k) for k in PHYSICS_KEYS + ("discharge",)})
+
+
+PHYSICS_KEYS = ("material", "grains", "silo", "time_step", "neighbour_skin", "fill")
+
+
+def physics_doc(doc: dict, with_discharge: bool) -> dict:
+    """The part of a study config a fill (or, with the discharge section, a discharge) depends on."""
+    keys = PHYSICS_KEYS + (("discharge",) if with_discharge else ())
+    out = {"study": doc["study"]}
+    out.update({k: doc[k] for k in keys if k in doc})
+    return out
 
 
 def study_from_dict(doc: dict) -> Study:
-    """Validate a study mapping (schema plus cross-checks) and fill in the defaults."""
+    """Validate a study mapping (schema plus cross-checks) and fill in the defaults.
+
+    `discharge` (default duration 1 s) and `sweep` may be absent: the fill and discharge commands
+    need neither the sweep nor, for a fill, the discharge settings.
+    """
     check(doc, "study", "study config")
     d = float(doc["grains"]["diameter"])
     material = material_from(doc["material"])
     fill = doc["fill"]
-    dis = doc["discharge"]
+    dis = doc.get("discharge", {"duration": 1.0})
     m = grain_mass(d / 2, material.density)
     rc = float(doc["silo"]["radius"])
     if rc < d:
         raise ConfigError(f"key 'silo.radius': {rc} m is smaller than a grain diameter; allowed: "
                           f">= {d} m")
-    for D in doc["sweep"]["diameters"]:
+    sweep = doc.get("sweep", {"diameters": [], "frequencies": []})
+    for D in sweep["diameters"]:
         if D >= 2 * rc:
             raise ConfigError(f"key 'sweep.diameters': {D} m does not fit the silo; allowed: "
                               f"< 2 * silo.radius = {2 * rc} m")
-    reps = int(doc["sweep"].get("replicates", 1))
+    reps = int(sweep.get("replicates", 1))
     if reps > len(fill["seeds"]):
         raise ConfigError(f"key 'sweep.replicates': {reps}; allowed: at most the number of "
                           f"fill.seeds ({len(fill['seeds'])})")
@@ -109,7 +124,7 @@ def describe_study(doc: dict) -> str:
     from ..bench import REFERENCE_RATE, measured_rate
     s = study_from_dict(doc)
     tc = s.collision_time()
-    sweep = doc["sweep"]
+    sweep = doc.get("sweep", {"diameters": [], "frequencies": []})
     runs = len(sweep["diameters"]) * len(sweep["frequencies"]) * int(sweep.get("replicates", 1))
     steps = s.duration / s.time_step
     rate, source = measured_rate()

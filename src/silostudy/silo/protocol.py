@@ -6,6 +6,7 @@ of an uninterrupted run (the run is deterministic for a given thread count).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -135,9 +136,17 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
     return ds
 
 
+def _with_threads(study: Study, threads: int | None) -> Study:
+    if threads is None:
+        return study
+    if threads < 1:
+        raise ConfigError(f"--threads {threads}: allowed: >= 1")
+    return dataclasses.replace(study, threads=threads)
+
+
 def fill_command(config: str, out: str, seed: int | None = None,
-                 checkpoint_every: float | None = None) -> None:
-    study = load_study(config)
+                 checkpoint_every: float | None = None, threads: int | None = None) -> None:
+    study = _with_threads(load_study(config), threads)
     fill(study, study.doc["fill"]["seeds"][0] if seed is None else seed, out, checkpoint_every)
 
 
@@ -296,6 +305,9 @@ def _write_snapshot(writer: SnapshotWriter, engine: Engine, snaps: dict) -> None
 
 
 def discharge_command(config: str, fill_path: str, diameter: float, frequency: float, out: str,
-                      checkpoint_every: float | None = None) -> None:
-    study = load_study(config)
+                      checkpoint_every: float | None = None, threads: int | None = None,
+                      snapshots: str = "config") -> None:
+    study = _with_threads(load_study(config), threads)
+    if snapshots == "off":
+        study = dataclasses.replace(study, snapshots={})
     discharge(study, fill_path, diameter, frequency, out, checkpoint_every)

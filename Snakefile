@@ -1,0 +1,24 @@
+# silostudy: the (D, f) sweep of silo discharges with a rotating bottom.
+#   snakemake -j2                                   default study (config/config.yaml)
+#   snakemake -j2 --configfile config/paper.yaml    the paper's parameters (a cluster job)
+# See README.md for the DAG and the outputs under results/<study>/.
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+configfile: "config/config.yaml"
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/reduce.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        f"{ROOT}/tables/flowrate.nc",
+        f"{ROOT}/tables/fits.nc",
+        FIGURES,

@@ -1,0 +1,119 @@
+"""Figures 2-5 of the paper, from the tables (discharge.nc records, flowrate.nc, fits.nc)."""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..reduce.fits import eq1
+from .style import note, plt, save
+
+
+def _nearest(values, targets):
+    values = np.asarray(values)
+    return sorted({float(values[np.argmin(np.abs(values - t))]) for t in targets})
+
+
+def fig2_discharged_mass(runs: list[xr.Dataset], path, max_curves: int = 12) -> list:
+    """Fig. 2: M(t) for several D and f."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    runs = sorted(runs, key=lambda r: (r.attrs["orifice_diameter"], r.attrs["rotation_frequency"]))
+    if len(runs) > max_curves:
+        runs = [runs[i] for i in np.linspace(0, len(runs) - 1, max_curves).astype(int)]
+    d = float(runs[0].attrs["grain_diameter"]) if runs else 1.0
+    cmap = plt.get_cmap("viridis")
+    diameters = sorted({r.attrs["orifice_diameter"] for r in runs})
+    styles = ["-", "--", ":", "-."]
+    freqs = sorted({r.attrs["rotation_frequency"] for r in runs})
+    for r in runs:
+        D, f = r.attrs["orifice_diameter"], r.attrs["rotation_frequency"]
+        c = cmap(diameters.index(D) / max(len(diameters) - 1, 1))
+        ax.plot(r.time, r.discharged_mass, color=c, ls=styles[freqs.index(f) % 4],
+                label=f"D = {D * 1e3:.1f} mm ({D / d:.1f} d), f = {f:g} Hz")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("discharged mass M (kg)")
+    ax.set_title("Fig. 2: discharged mass versus time")
+    ax.legend(ncol=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return save(fig, path)
+
+
+def fig3_flow_rate_vs_diameter(flow: xr.Dataset, fits: xr.Dataset, path,
+                               frequencies=(0.1, 0.3, 1.0)) -> list:
+    """Fig. 3: Q versus D for three frequencies with the Eq. (1) fits; inset Dmin(f)."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    d = float(flow.attrs["grain_diameter"])
+    chosen = _nearest(flow.f.values, frequencies)
+    Dgrid = np.linspace(flow.D.values.min() * 0.9, flow.D.values.max() * 1.05, 200)
+    for k, f in enumerate(chosen):
+        sel = flow.sel(f=f)
+        c = f"C{k}"
+        ax.errorbar(flow.D * 1e3, sel.Q * 1e3, yerr=sel.Q_ci95 * 1e3, fmt="o", color=c, capsize=3,
+                    label=f"f = {f:g} Hz")
+        fit = fits.sel(f=f)
+        if str(fit.fit_status.values) == "ok":
+            q = eq1(Dgrid, float(fit.C), float(fit.alpha1), float(fit.alpha2))
+            pos = q >= 0  # Eq. (1) is negative below Dmin: no flow there
+            ax.plot(Dgrid[pos] * 1e3, q[pos] * 1e3, color=c, lw=1, label=f"Eq. (1) fit, f = {f:g} Hz")
+        else:
+            ax.plot([], [], " ", label=f"f = {f:g} Hz: fit {fit.fit_status.values}")
+    ax.set_xlabel("orifice diameter D (mm)")
+    ax.set_ylabel("flow rate Q (g/s)")
+    ax.set_title("Fig. 3: flow rate versus orifice diameter")
+    ax.legend(loc="upper left")
+    ins = ax.inset_axes([0.62, 0.1, 0.34, 0.34])
+    ok = np.isfinite(fits.Dmin.values)
+    if ok.any():
+        ins.errorbar(fits.f[ok], fits.Dmin[ok] / d, yerr=fits.Dmin_stderr[ok] / d, fmt="s", ms=3,
+                     capsize=2, color="k")
+        if np.isfinite(float(fits.Dmin_at_f0)):
+            ff = np.linspace(0, float(fits.f.max()), 20)
+            ins.plot(ff, (float(fits.Dmin_at_f0) + float(fits.Dmin_slope) * ff) / d, "k-", lw=0.8)
+            ins.set_title(f"Dmin(0) = {float(fits.Dmin_at_f0_over_d):.2f} d", fontsize=7)
+    else:
+        note(ins, "no Eq. (1) fit")
+    ins.set_xlabel("f (Hz)", fontsize=7)
+    ins.set_ylabel("Dmin / d", fontsize=7)
+    ins.tick_params(labelsize=6)
+    return save(fig, path)
+
+
+def _reference_frequency(flow: xr.Dataset, target: float = 1.0) -> float:
+    return float(flow.f.values[np.argmin(np.abs(flow.f.values - target))])
+
+
+def fig4_normalised_flow_rate(flow: xr.Dataset, path) -> list:
+    """Fig. 4: Q / Q(f = 1 Hz) versus f for every D, with 95% CIs."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    d = float(flow.attrs["grain_diameter"])
+    f_ref = _reference_frequency(flow)
+    cmap = plt.get_cmap("viridis")
+    nd = flow.sizes["D"]
+    for i, D in enumerate(flow.D.values):
+        sel = flow.sel(D=D)
+        q_ref = float(sel.Q.sel(f=f_ref))
+        ax.errorbar(sel.f, sel.Q / q_ref, yerr=sel.Q_ci95 / q_ref, fmt="o-", capsize=3,
+                    color=cmap(i / max(nd - 1, 1)), label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
+    ax.set_xlabel("rotation frequency f (Hz)")
+    ax.set_ylabel(f"Q / Q(f = {f_ref:g} Hz)")
+    ax.set_title("Fig. 4: normalised flow rate versus rotation frequency")
+    ax.legend(loc="best")
+    return save(fig, path)
+
+
+def fig5_large_orifices(flow: xr.Dataset, path, diameters=None) -> list:
+    """Fig. 5: Fig. 4 zoomed, one panel per large orifice, to show the shallow minimum."""
+    d = float(flow.attrs["grain_diameter"])
+    if diameters is None:
+        diameters = flow.D.values[-min(4, flow.sizes["D"]):]
+    diameters = _nearest(flow.D.values, diameters)
+    f_ref = _reference_frequency(flow)
+    fig, axes = plt.subplots(1, len(diameters), figsize=(3.0 * len(diameters), 3.2), squeeze=False)
+    for ax, D in zip(axes[0], diameters):
+        sel = flow.sel(D=D)
+        q_ref = float(sel.Q.sel(f=f_ref))
+        ax.errorbar(sel.f, sel.Q / q_ref, yerr=sel.Q_ci95 / q_ref, fmt="o-", capsize=3)
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_title(f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
+        ax.set_xlabel("f (Hz)")
+    axes[0][0].set_ylabel(f"Q / Q(f = {f_ref:g} Hz)")
+    fig.suptitle("Fig. 5: normalised flow rate for the large orifices (95% CI)")
+    return save(fig, path)

@@ -1,0 +1,35 @@
+"""Shared figure set-up: a non-interactive backend, one look, PNG + PDF output."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 10,
+                     "axes.grid": True, "grid.alpha": 0.3, "legend.fontsize": 8,
+                     "legend.frameon": False})
+
+
+def save(fig, path: str | Path) -> list[Path]:
+    """Save as PNG and PDF next to each other (path without or with either suffix)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    stem = p.with_suffix("")
+    out = []
+    for ext in (".png", ".pdf"):
+        target = stem.with_suffix(ext)
+        tmp = target.with_name(target.name + ".partial" + ext)
+        fig.savefig(tmp, bbox_inches="tight")
+        tmp.replace(target)
+        out.append(target)
+    plt.close(fig)
+    return out
+
+
+def note(ax, text: str) -> None:
+    """A grey note in the middle of an axes (for a panel with nothing to show, and why)."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.4",
+            wrap=True)

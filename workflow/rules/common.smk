@@ -1,0 +1,52 @@
+# Shared names: the validated study, the hashes that key the outputs, the sweep's runs.
+import os
+import sys
+
+import yaml
+
+from silostudy.silo.config import physics_doc, study_from_dict
+from silostudy.validate import ConfigError
+
+try:
+    STUDY = study_from_dict(config)
+except ConfigError as exc:
+    raise WorkflowError(f"invalid config: {exc}")
+if "sweep" not in config or "discharge" not in config:
+    raise WorkflowError("invalid config: key 'sweep' and key 'discharge' are required for a study")
+
+NAME = config["study"]
+ROOT = f"results/{NAME}"
+# outputs are keyed by a hash of the physics they depend on: changing a physical parameter
+# gives new paths (so new jobs); editing the sweep adds or drops runs only.
+PHYSICS = STUDY.physics_hash()
+PROTOCOL = STUDY.discharge_hash()
+SWEEP = config["sweep"]
+SEEDS = config["fill"]["seeds"]
+REPLICATES = int(SWEEP.get("replicates", 1))
+THREADS = int(config.get("threads", 1))
+# the package's CLI with the interpreter that runs Snakemake (no reliance on PATH)
+SILOSTUDY = f"{sys.executable} -m silostudy.cli"
+
+
+def mm(D):
+    """Orifice diameter in m -> the mm label used in paths."""
+    return f"{D * 1e3:g}"
+
+
+SNAPSHOT_RUNS = {(mm(D), f"{f:g}") for D, f in SWEEP.get("snapshot_runs", [])}
+RUNS = [(mm(D), f"{f:g}", r) for D in SWEEP["diameters"] for f in SWEEP["frequencies"]
+        for r in range(REPLICATES)]
+
+
+def run_dir(D, f, r):
+    return f"{ROOT}/runs/{PROTOCOL}/D{D}mm_f{f}Hz_r{r}"
+
+
+DISCHARGES = [f"{run_dir(D, f, r)}/discharge.nc" for D, f, r in RUNS]
+
+
+def estimated_minutes(n_steps_fraction=1.0):
+    """Runtime estimate for the cluster profile: N * steps / reference throughput, doubled."""
+    from silostudy.bench import REFERENCE_RATE
+    steps = STUDY.duration / STUDY.time_step
+    return max(10, int(2 * STUDY.count * steps * n_steps_fraction / REFERENCE_RATE / 60 / THREADS))

@@ -1,0 +1,67 @@
+# Fill once per seed (closed bottom), then one discharge per (D, f, replicate).
+
+
+rule study_config:
+    """The parts of the config a fill / a discharge depends on, as YAML files keyed by hash."""
+    output:
+        fill=f"{ROOT}/config/fill-{PHYSICS}.yaml",
+        discharge=f"{ROOT}/config/discharge-{PROTOCOL}.yaml",
+    log:
+        f"{ROOT}/logs/study_config-{PROTOCOL}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/study_config-{PROTOCOL}.tsv"
+    run:
+        for path, with_discharge in ((output.fill, False), (output.discharge, True)):
+            with open(path, "w") as fh:
+                yaml.safe_dump(physics_doc(config, with_discharge), fh, sort_keys=True)
+        with open(log[0], "w") as fh:
+            fh.write(f"physics {PHYSICS}, protocol {PROTOCOL}\n")
+
+
+rule fill:
+    """Rain N grains into the closed silo and let them settle."""
+    input:
+        config=rules.study_config.output.fill,
+    output:
+        f"{ROOT}/fill/{PHYSICS}/seed{{seed}}.nc",
+    log:
+        f"{ROOT}/logs/fill-{PHYSICS}-seed{{seed}}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/fill-{PHYSICS}-seed{{seed}}.tsv"
+    threads: THREADS
+    resources:
+        mem_mb=lambda wc: 500 + STUDY.count // 200,
+        runtime=lambda wc: estimated_minutes(0.5),
+    shell:
+        "{SILOSTUDY} fill {input.config} --seed {wildcards.seed} --threads {threads} "
+        "--out {output} 2> {log}"
+
+
+def fill_of(wildcards):
+    seed = SEEDS[int(wildcards.r)]
+    return f"{ROOT}/fill/{PHYSICS}/seed{seed}.nc"
+
+
+rule discharge:
+    """Open the orifice, turn the bottom, record M(t) (and snapshots where asked)."""
+    input:
+        config=rules.study_config.output.discharge,
+        fill=fill_of,
+    output:
+        f"{ROOT}/runs/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
+    params:
+        diameter=lambda wc: float(wc.D) / 1000.0,
+        snapshots=lambda wc: "config" if (wc.D, wc.f) in SNAPSHOT_RUNS else "off",
+        out=lambda wc, output: os.path.dirname(output[0]),
+    log:
+        f"{ROOT}/logs/discharge-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/discharge-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.tsv"
+    threads: THREADS
+    resources:
+        mem_mb=lambda wc: 500 + STUDY.count // 100,
+        runtime=lambda wc: estimated_minutes(),
+    shell:
+        "{SILOSTUDY} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
+        "--frequency {wildcards.f} --threads {threads} --snapshots {params.snapshots} "
+        "--out {params.out} 2> {log}"

@@ -1,0 +1,1 @@
+../../src/silostudy/schemas/study.schema.yaml
