@@ -1,0 +1,120 @@
+"""Rule-level tests: the smoke study through `snakemake` end to end, and config validation."""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+def workdir(tmp_path):
+    """A copy of the workflow (Snakefile, rules, config, profile) in a temporary folder."""
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, tmp_path / name, symlinks=False)
+        else:
+            shutil.copy(src, tmp_path / name)
+    return tmp_path
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    wd = workdir(tmp_path_factory.mktemp("smoke"))
+    res = subprocess.run(SNAKEMAKE + ["-j2", "--configfile", "config/smoke.yaml"], cwd=wd,
+                         capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return wd
+
+
+@pytest.mark.slow
+def test_smoke_study_tables_have_dims_and_units(smoke):
+    flow = xr.open_dataset(smoke / "results/smoke/tables/flowrate.nc")
+    assert flow.Q.dims == ("D", "f")
+    assert flow.sizes == {"D": 4, "f": 2}
+    assert flow.Q.attrs["units"] == "kg s-1" and flow.D.attrs["units"] == "m"
+    assert flow.f.attrs["units"] == "Hz"
+    # the largest orifice flows fastest, at every f
+    assert np.all(flow.Q.isel(D=-1) > flow.Q.isel(D=0))
+    fits = xr.open_dataset(smoke / "results/smoke/tables/fits.nc")
+    for v in ("C", "alpha1", "alpha2", "Dmin", "Dmin_at_f0", "fit_status", "covariance"):
+        assert v in fits
+    assert fits.Dmin.attrs["units"] == "m"
+
+
+@pytest.mark.slow
+def test_smoke_study_figures_exist_and_are_not_empty(smoke):
+    figs = sorted((smoke / "results/smoke/figures").iterdir())
+    names = {p.name for p in figs}
+    for n in ("fig2_discharged_mass", "fig3_flow_rate_vs_diameter", "fig4_normalised_flow_rate",
+              "fig5_large_orifices"):
+        assert f"{n}.png" in names and f"{n}.pdf" in names
+    assert all(p.stat().st_size > 5000 for p in figs)
+
+
+@pytest.mark.slow
+def test_smoke_rules_have_logs_and_benchmarks(smoke):
+    logs = list((smoke / "results/smoke/logs").glob("discharge-*.log"))
+    assert len(logs) == 8
+    assert any("particle-steps/s" in p.read_text() for p in logs)
+    assert len(list((smoke / "results/smoke/benchmarks").glob("discharge-*.tsv"))) == 8
+
+
+@pytest.mark.slow
+def test_editing_the_sweep_reruns_only_new_jobs(smoke):
+    cfg = yaml.safe_load((smoke / "config/smoke.yaml").read_text())
+    cfg["sweep"]["frequencies"] = [0.0, 0.5, 1.0]
+    (smoke / "config/extended.yaml").write_text(yaml.safe_dump(cfg))
+    res = subprocess.run(SNAKEMAKE + ["-n", "--configfile", "config/extended.yaml",
+                                      "--quiet", "rules"], cwd=smoke, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    text = res.stdout + res.stderr
+    # four new discharges (one per D at f = 0.5) and the reducers; no fill, no old discharge
+    assert "discharge" in text and "fill" not in text.replace("fill-", "")
+    counts = {l.split()[0]: l.split()[-1] for l in text.splitlines()
+              if len(l.split()) == 2 and l.split()[-1].isdigit()}
+    assert counts.get("discharge") == "4"
+
+
+@pytest.mark.slow
+def test_changing_physics_gives_new_output_paths(smoke):
+    cfg = yaml.safe_load((smoke / "config/smoke.yaml").read_text())
+    cfg["material"]["friction"] = 0.4
+    (smoke / "config/physics.yaml").write_text(yaml.safe_dump(cfg))
+    res = subprocess.run(SNAKEMAKE + ["-n", "--configfile", "config/physics.yaml", "--quiet",
+                                      "rules"], cwd=smoke, capture_output=True, text=True,
+                         timeout=300)
+    text = res.stdout + res.stderr
+    counts = {l.split()[0]: l.split()[-1] for l in text.splitlines()
+              if len(l.split()) == 2 and l.split()[-1].isdigit()}
+    assert counts.get("fill") == "1" and counts.get("discharge") == "8"
+
+
+@pytest.mark.parametrize("change, words", [
+    (("sweep", "diameters", [-0.01, 0.02]), ["sweep", "diameters", "0"]),
+    (("sweep", "frequencies", ["fast", 1.0]), ["frequencies", "number"]),
+    (("material", "restitution", 1.5), ["restitution"]),
+    (("time_step", None, 0.01), ["time_step", "collision time"]),
+])
+def test_bad_config_stops_before_any_job(tmp_path, change, words):
+    wd = workdir(tmp_path)
+    cfg = yaml.safe_load((wd / "config/smoke.yaml").read_text())
+    section, key, value = change
+    if key is None:
+        cfg[section] = value
+    else:
+        cfg[section][key] = value
+    (wd / "config/bad.yaml").write_text(yaml.safe_dump(cfg))
+    res = subprocess.run(SNAKEMAKE + ["-j1", "--configfile", "config/bad.yaml"], cwd=wd,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode != 0
+    for w in words:
+        assert w in res.stderr, res.stderr[-2000:]
+    assert not (wd / "results").exists()
