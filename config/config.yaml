@@ -1,0 +1,47 @@
+# Default study: `snakemake -j2` (or `make figures`) on a 2-core laptop in about 15 minutes.
+#
+# What it trades away against the paper (see README, "Speed and accuracy"):
+#   - grains 300x softer (Y = 1e7 Pa instead of the paper's 3 GPa equivalent modulus), so dt can
+#     be 20x larger at the same fraction (~1/25) of the Hertz collision time;
+#   - a silo of half the paper's radius (Rc = 47.5 mm, Rc/d = 8.2 instead of 16.4) with 4000
+#     grains instead of 30144, so the bed is ~10 cm deep instead of ~18 cm;
+#   - one fill, short discharges (2 s) and coarse (D, f) grids, so the 95% intervals are wide.
+# The orifice sizes span 2.5 d to 7.9 d as in the paper's Figs. 3-5.
+study: default
+material:
+  youngs_modulus: 1.0e+7     # Pa
+  poisson_ratio: 0.3
+  restitution: 0.9
+  friction: 0.5
+  density: 2655.0            # kg/m^3
+grains:
+  diameter: 5.8e-3           # m
+  count: 4000
+silo:
+  radius: 0.0475             # m
+  height: 0.25               # m
+time_step: 2.0e-5            # s
+threads: 1                   # Numba threads per job (snakemake -j2 runs two jobs side by side)
+checkpoint_interval: 120.0   # wall-clock s
+fill:
+  seeds: [1]
+  min_time: 0.2
+  max_time: 3.0
+discharge:
+  duration: 2.0              # s
+  stop_fraction: 0.85
+  record_interval: 1.0e-3    # s
+  clog_time: 0.5             # s without a grain leaving = clog (ends the run at f = 0)
+  snapshots: {interval: 0.05, start: 0.5, contacts: true, region_radius: 0.03, region_height: 0.05}
+sweep:
+  diameters: [0.0145, 0.020, 0.028, 0.036, 0.046]   # m: 2.5, 3.45, 4.8, 6.2, 7.9 d
+  frequencies: [0.0, 0.3, 0.6, 1.0]                 # Hz
+  replicates: 1
+  snapshot_runs: []
+flowrate:
+  window: 0.1                # s
+  skip: 0.2                  # s
+  max_fraction: 0.7
+figures:
+  fig3_frequencies: [0.0, 0.3, 1.0]
+  fig5_diameters: [0.028, 0.036, 0.046]
