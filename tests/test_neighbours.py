@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from silostudy.dem.neighbours import brute_force_pairs, build_pairs, build_reverse, cell_sort
+from silostudy.dem.neighbours import brute_force_pairs, build_pairs, cell_sort
 
 
 def list_pairs(pos, radius, skin):
@@ -35,13 +35,3 @@ def test_stray_grain_far_away_does_not_explode_the_grid(rng):
     radius = np.full(500, 2.9e-3)
     found, _, _ = list_pairs(pos, radius, 1e-3)
     assert found == brute_force_pairs(pos, radius, 1e-3)
-
-
-def test_reverse_index_lists_every_pair_once(rng):
-    pos = rng.uniform(0, 0.04, size=(400, 3))
-    radius = np.full(400, 2.9e-3)
-    _, row_start, partner = list_pairs(pos, radius, 1e-3)
-    rev_start, rev_pair = build_reverse(row_start, partner, 400)
-    assert sorted(rev_pair.tolist()) == list(range(len(partner)))
-    for j in range(400):
-        assert all(partner[k] == j for k in rev_pair[rev_start[j]:rev_start[j + 1]])

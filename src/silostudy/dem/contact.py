@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import kernel
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
                   vx, vy, vz, xix, xiy, xiz, dt):
     """Force on grain i and the updated tangential spring of one contact.
@@ -33,10 +33,11 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
     """
     sqrt_rd = math.sqrt(r_eff * overlap)
     k_n = 4.0 / 3.0 * y_eff * sqrt_rd
-    s_n = 2.0 * y_eff * sqrt_rd
     k_t = 8.0 * g_eff * sqrt_rd
-    gamma_n = -2.0 * SQRT_5_6 * beta * math.sqrt(s_n * m_eff)
-    gamma_t = -2.0 * SQRT_5_6 * beta * math.sqrt(k_t * m_eff)
+    # sqrt(S m*) = sqrt(const) sqrt(sqrt_rd m*): one square root for both damping coefficients
+    root = math.sqrt(sqrt_rd * m_eff)
+    gamma_n = -2.0 * SQRT_5_6 * beta * math.sqrt(2.0 * y_eff) * root
+    gamma_t = -2.0 * SQRT_5_6 * beta * math.sqrt(8.0 * g_eff) * root
 
     v_n = vx * nx + vy * ny + vz * nz
     f_n = k_n * overlap - gamma_n * v_n
@@ -51,17 +52,18 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
     tz = vz - v_n * nz
 
     # rotate the stored spring onto the current tangent plane, keeping its length
-    xi_n = xix * nx + xiy * ny + xiz * nz
     old2 = xix * xix + xiy * xiy + xiz * xiz
-    xix -= xi_n * nx
-    xiy -= xi_n * ny
-    xiz -= xi_n * nz
-    new2 = xix * xix + xiy * xiy + xiz * xiz
-    if new2 > 0.0:
-        scale = math.sqrt(old2 / new2)
-        xix *= scale
-        xiy *= scale
-        xiz *= scale
+    if old2 > 0.0:
+        xi_n = xix * nx + xiy * ny + xiz * nz
+        xix -= xi_n * nx
+        xiy -= xi_n * ny
+        xiz -= xi_n * nz
+        new2 = old2 - xi_n * xi_n
+        if new2 > 0.0:
+            scale = math.sqrt(old2 / new2)
+            xix *= scale
+            xiy *= scale
+            xiz *= scale
     xix += tx * dt
     xiy += ty * dt
     xiz += tz * dt
@@ -92,7 +94,7 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
     return (f_n * nx + fx, f_n * ny + fy, f_n * nz + fz, xix, xiy, xiz, dissipated)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def elastic_energy(overlap, r_eff, y_eff, g_eff, xix, xiy, xiz):
     """Energy (J) stored in one contact: Hertz normal 8/15 Y* sqrt(R*) delta^(5/2) plus 1/2 k_t xi^2."""
     sqrt_rd = math.sqrt(r_eff * overlap)

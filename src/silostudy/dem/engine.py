@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
-from .neighbours import build_pairs, build_reverse, carry_history, cell_sort
-from .pairs import pair_elastic_energy
+from .neighbours import build_pairs, carry_history, cell_sort
+from .pairs import pair_elastic_energy, pair_max_overlap
 from .stepper import advance, compute_forces
 from .walls import WallSet, closest_point, wall_elastic_energy, wall_max_overlap
 
@@ -21,7 +22,7 @@ from .walls import WallSet, closest_point, wall_elastic_energy, wall_max_overlap
 GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
                 "inv_mass", "inv_inertia", "ids", "wall_xi", "wall_force", "dissipated", "quat")
 #: the neighbour list and its aligned arrays
-PAIR_FIELDS = ("row_start", "partner", "rev_start", "rev_pair", "pair_xi")
+PAIR_FIELDS = ("row_start", "partner", "pair_xi")
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,7 @@ class Engine:
         self.skin = float(skin) if skin is not None else 0.5 * float(radius.max(initial=0.0))
         self.sink_z = sink_z
         self.n_total = n
+        self.contact_output = contact_output
         self.total_mass = float(mass.sum())
         self.step_count = 0
         self.rebuilds = 0
@@ -137,21 +139,28 @@ class Engine:
         self.pair_xi = carry_history(full, row_start, partner, self.row_start, self.partner,
                                      self.pair_xi)
         self.row_start, self.partner = row_start, partner
-        self.rev_start, self.rev_pair = build_reverse(row_start, partner, self.n)
-        npair = partner.shape[0]
+        npair = partner.shape[0] if self.contact_output else 0
         self.pair_force = np.zeros((npair, 3))
-        self.pair_q = np.zeros((npair, 3))
         self.pair_half = np.full(npair, -1.0)
         self.pos_build = g["pos"].copy()
         self.rebuilds += 1
+
+    def _accumulators(self) -> np.ndarray:
+        """One (n, 6) force/torque accumulator per thread's block of rows (reused between calls)."""
+        blocks = numba.get_num_threads()
+        acc = self.__dict__.get("_acc")
+        if acc is None or acc.shape[0] != blocks or acc.shape[1] != self.n:
+            acc = np.zeros((blocks, self.n, 6))
+            self._acc = acc
+        return acc
 
     def _forces(self) -> None:
         g = self.g
         c = self.contact
         compute_forces(self.dt, *self.gravity, c.y_eff, c.g_eff, c.beta, c.mu,
                        g["pos"], g["vpred"], g["wpred"], g["force"], g["torque"], g["radius"],
-                       g["mass"], self.row_start, self.partner, self.rev_start, self.rev_pair,
-                       self.pair_xi, self.pair_force, self.pair_q, self.pair_half,
+                       g["mass"], self.row_start, self.partner, self.pair_xi,
+                       self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
                        self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in,
                        self.wall_r_out, self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"])
 
@@ -167,8 +176,9 @@ class Engine:
                 max(remaining, 1), start_mid, self.dt, *self.gravity, c.y_eff, c.g_eff, c.beta,
                 c.mu, limit2, g["pos"], g["vel"], g["omega"], g["vpred"], g["wpred"], g["force"],
                 g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
-                self.pos_build, self.row_start, self.partner, self.rev_start, self.rev_pair,
-                self.pair_xi, self.pair_force, self.pair_q, self.pair_half, self.wall_kind,
+                self.pos_build, self.row_start, self.partner, self.pair_xi,
+                self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
+                self.wall_kind,
                 self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
                 self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"], g["quat"])
             self.step_count += done
@@ -204,9 +214,8 @@ class Engine:
 
     def max_overlap(self) -> float:
         """Largest grain-grain or grain-wall overlap (m) at the current positions."""
-        h = self.pair_half
-        pairs = float(2.0 * h.max()) if h.size else 0.0
         g = self.g
+        pairs = pair_max_overlap(g["pos"], g["radius"], self.row_start, self.partner)
         walls = wall_max_overlap(g["pos"], g["radius"], self.wall_kind, self.wall_point,
                                  self.wall_normal, self.wall_r_in, self.wall_r_out)
         return max(pairs, walls)
@@ -249,7 +258,7 @@ class Engine:
     def state(self) -> dict[str, np.ndarray]:
         """Every array and counter needed to continue this run bit for bit."""
         s = {f"g_{k}": v for k, v in self.g.items()}
-        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_q", "pair_half", "wall_omega"):
+        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
             s[k] = getattr(self, k)
         s["removed_ids"] = np.asarray(self.removed_ids, dtype=np.int64)
         s["scalars"] = np.array([self.step_count, self.rebuilds, self.dissipated_removed],
@@ -260,7 +269,7 @@ class Engine:
         """Load a state written by `state()` (arrays are copied)."""
         for k in list(self.g):
             self.g[k] = np.array(s[f"g_{k}"])
-        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_q", "pair_half", "wall_omega"):
+        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
             setattr(self, k, np.array(s[k]))
         self.removed_ids = [int(i) for i in s["removed_ids"]]
         step, rebuilds, diss = s["scalars"]

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import kernel
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia, pos_build,
           limit2):
     """Advance grain i by one drift; returns 1 when it moved more than sqrt(limit2) since the build."""
@@ -40,7 +40,7 @@ def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_ine
     return 1 if moved > limit2 else 0
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def kick(i, dt, vel, force, inv_mass):
     """Second half-kick of grain i with the new force."""
     h = 0.5 * dt * inv_mass[i]
@@ -49,7 +49,7 @@ def kick(i, dt, vel, force, inv_mass):
     vel[i, 2] += h * force[i, 2]
 
 
-@njit(cache=True)
+@kernel()
 def rotate_quaternions(quat, omega, dt):
     """q(t+dt) = exp(dt/2 w) q(t) with w the half-step angular velocity (space frame), renormalised."""
     n = quat.shape[0]

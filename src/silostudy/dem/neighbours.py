@@ -1,17 +1,17 @@
 """Neighbour search in O(N): cell lists, grains sorted by cell, half Verlet lists with a skin.
 
-The list is stored as CSR: pairs of row i (i < j) are `partner[row_start[i]:row_start[i+1]]`. A
-reverse index (`rev_start`, `rev_pair`) lists, for each grain j, the pairs in which it is the
-second grain, so forces can be gathered per grain without write conflicts between threads.
+The list is stored as CSR: pairs of row i (i < j) are `partner[row_start[i]:row_start[i+1]]`.
 Tangential springs live in arrays aligned with the list and are carried over at every rebuild.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel()
 def cell_sort(pos, cell_size):
     """Order of grains sorted by cell, and the cell grid.
 
@@ -70,7 +70,7 @@ def cell_sort(pos, cell_size):
     return order, cell_of_sorted, cell_start, origin, dims
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, offset, write):
     """Count (write=False) or store (write=True) the partners j > i of grain i within reach."""
     c = cell_of[i]
@@ -109,7 +109,7 @@ def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, offset, writ
     return m
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def build_pairs(pos, radius, skin, cell_of, cell_start, dims):
     """Half Verlet list (CSR) of grains sorted by cell: (row_start, partner)."""
     n = pos.shape[0]
@@ -125,26 +125,7 @@ def build_pairs(pos, radius, skin, cell_of, cell_start, dims):
     return counts, partner
 
 
-@njit(cache=True)
-def build_reverse(row_start, partner, n):
-    """For each grain j, the pair indices in which j is the second grain (CSR)."""
-    npair = partner.shape[0]
-    rev_start = np.zeros(n + 1, dtype=np.int64)
-    for k in range(npair):
-        rev_start[partner[k] + 1] += 1
-    for j in range(n):
-        rev_start[j + 1] += rev_start[j]
-    fill = rev_start[:-1].copy()
-    rev_pair = np.empty(npair, dtype=np.int64)
-    for i in range(n):
-        for k in range(row_start[i], row_start[i + 1]):
-            j = partner[k]
-            rev_pair[fill[j]] = k
-            fill[j] += 1
-    return rev_start, rev_pair
-
-
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def carry_history(order, row_start, partner, old_row_start, old_partner, old_xi):
     """Tangential springs of the new list, taken from the old list where the pair persists.
 

@@ -1,31 +1,38 @@
 """Grain-grain forces over the half Verlet list (Numba kernels).
 
-`pair_row` evaluates the contacts of one row i of the list (pairs i < j) and stores, per pair, the
-force on i (`pair_force`), the vector q = -(n x F) from which both torques follow
-(torque_i = a_i q, torque_j = a_j q with a = r - overlap/2 the branch length to the contact point,
-which sits in the middle of the overlap), and overlap/2 (`pair_half`). `gather_pairs` then sums,
-per grain, what its rows and its reverse rows hold: no two threads ever write the same element, so
-the result is the same for any thread count, bit for bit.
+`pair_row` evaluates the contacts of one row i of the list (pairs i < j) and adds force and
+torque to both grains (Newton's third law) in an accumulator. The caller gives each thread's block
+of rows its own accumulator (rows are split into fixed blocks, one per thread) and sums the
+accumulators per grain in a fixed order afterwards: no two threads write the same memory, and a
+run is deterministic for a given thread count (different counts agree to round-off).
+Torques use the branch length a = r - overlap/2 to the contact point in the middle of the overlap.
 """
 from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import kernel
 
 from .contact import elastic_energy, hertz_mindlin
 
 
-@njit(cache=True, inline="always")
-def pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi, pair_force,
-             pair_q, pair_half, y_eff, g_eff, beta, mu, dt):
-    """Contacts of row i: fills pair_force/pair_q/pair_half, updates pair_xi; returns dissipation."""
+@kernel(inline="always")
+def pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi, acc, store,
+             pair_force, pair_half, y_eff, g_eff, beta, mu, dt):
+    """Contacts of row i: adds forces and torques of both grains into `acc` (n, 6), updates
+    pair_xi; with `store`, also keeps the force on i and overlap/2 per pair. Returns dissipation."""
     xi_ = pos[i, 0]
     yi_ = pos[i, 1]
     zi_ = pos[i, 2]
     ri = radius[i]
     mi = mass[i]
     diss = 0.0
+    fxi = 0.0
+    fyi = 0.0
+    fzi = 0.0
+    txi = 0.0
+    tyi = 0.0
+    tzi = 0.0
     for k in range(row_start[i], row_start[i + 1]):
         j = partner[k]
         rj = radius[j]
@@ -35,15 +42,18 @@ def pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi, pa
         dist2 = dx * dx + dy * dy + dz * dz
         reach = ri + rj
         if dist2 >= reach * reach:
-            pair_xi[k, 0] = 0.0
-            pair_xi[k, 1] = 0.0
-            pair_xi[k, 2] = 0.0
-            pair_half[k] = -1.0
+            if pair_xi[k, 0] != 0.0 or pair_xi[k, 1] != 0.0 or pair_xi[k, 2] != 0.0:
+                pair_xi[k, 0] = 0.0
+                pair_xi[k, 1] = 0.0
+                pair_xi[k, 2] = 0.0
+            if store:
+                pair_half[k] = -1.0
             continue
         dist = math.sqrt(dist2)
-        nx = dx / dist
-        ny = dy / dist
-        nz = dz / dist
+        inv = 1.0 / dist
+        nx = dx * inv
+        ny = dy * inv
+        nz = dz * inv
         overlap = reach - dist
         half = 0.5 * overlap
         ai = ri - half
@@ -62,54 +72,52 @@ def pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi, pa
         pair_xi[k, 0] = hx
         pair_xi[k, 1] = hy
         pair_xi[k, 2] = hz
-        pair_force[k, 0] = fx
-        pair_force[k, 1] = fy
-        pair_force[k, 2] = fz
-        pair_q[k, 0] = -(ny * fz - nz * fy)
-        pair_q[k, 1] = -(nz * fx - nx * fz)
-        pair_q[k, 2] = -(nx * fy - ny * fx)
-        pair_half[k] = half
+        # torque on i: (-a_i n) x F = a_i q; on j: (a_j n) x (-F) = a_j q, with q = -(n x F)
+        qx = nz * fy - ny * fz
+        qy = nx * fz - nz * fx
+        qz = ny * fx - nx * fy
+        fxi += fx
+        fyi += fy
+        fzi += fz
+        txi += ai * qx
+        tyi += ai * qy
+        tzi += ai * qz
+        acc[j, 0] -= fx
+        acc[j, 1] -= fy
+        acc[j, 2] -= fz
+        acc[j, 3] += aj * qx
+        acc[j, 4] += aj * qy
+        acc[j, 5] += aj * qz
+        if store:
+            pair_force[k, 0] = fx
+            pair_force[k, 1] = fy
+            pair_force[k, 2] = fz
+            pair_half[k] = half
         diss += d
+    acc[i, 0] += fxi
+    acc[i, 1] += fyi
+    acc[i, 2] += fzi
+    acc[i, 3] += txi
+    acc[i, 4] += tyi
+    acc[i, 5] += tzi
     return diss
 
 
-@njit(cache=True, inline="always")
-def gather_pairs(i, radius, row_start, rev_start, rev_pair, pair_force, pair_q, pair_half):
-    """Total grain-grain force and torque on grain i from the stored pair results."""
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    tx = 0.0
-    ty = 0.0
-    tz = 0.0
-    ri = radius[i]
-    for k in range(row_start[i], row_start[i + 1]):
-        h = pair_half[k]
-        if h < 0.0:
-            continue
-        a = ri - h
-        fx += pair_force[k, 0]
-        fy += pair_force[k, 1]
-        fz += pair_force[k, 2]
-        tx += a * pair_q[k, 0]
-        ty += a * pair_q[k, 1]
-        tz += a * pair_q[k, 2]
-    for m in range(rev_start[i], rev_start[i + 1]):
-        k = rev_pair[m]
-        h = pair_half[k]
-        if h < 0.0:
-            continue
-        a = ri - h
-        fx -= pair_force[k, 0]
-        fy -= pair_force[k, 1]
-        fz -= pair_force[k, 2]
-        tx += a * pair_q[k, 0]
-        ty += a * pair_q[k, 1]
-        tz += a * pair_q[k, 2]
-    return fx, fy, fz, tx, ty, tz
+@kernel()
+def pair_max_overlap(pos, radius, row_start, partner):
+    """Largest grain-grain overlap (m)."""
+    worst = 0.0
+    for i in range(radius.shape[0]):
+        for k in range(row_start[i], row_start[i + 1]):
+            j = partner[k]
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            dz = pos[i, 2] - pos[j, 2]
+            worst = max(worst, radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy + dz * dz))
+    return worst
 
 
-@njit(cache=True)
+@kernel()
 def pair_elastic_energy(pos, radius, row_start, partner, pair_xi, y_eff, g_eff):
     """Elastic energy (J) stored in all grain-grain contacts."""
     e = 0.0

@@ -7,27 +7,50 @@ sequence of operations however it is cut into calls (the basis of bit-identical 
 """
 from __future__ import annotations
 
-from numba import njit, prange
+from numba import prange
+
+from .jit import kernel
 
 from .integrate import drift, kick, rotate_quaternions
-from .pairs import gather_pairs, pair_row
+from .pairs import pair_row
 from .walls import wall_forces_on_grain
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
                    pos, vpred, wpred, force, torque, radius, mass,
-                   row_start, partner, rev_start, rev_pair, pair_xi, pair_force, pair_q, pair_half,
+                   row_start, partner, pair_xi, acc, store, pair_force, pair_half,
                    wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
                    wall_force, dissipated):
-    """F and T on every grain at the current positions; adds each grain's dissipation (J)."""
+    """F and T on every grain at the current positions; adds each grain's dissipation (J).
+
+    `acc` has one (n, 6) accumulator per block of rows (its first axis fixes the blocks).
+    """
     n = pos.shape[0]
+    blocks = acc.shape[0]
+    for b in prange(blocks):
+        lo = b * n // blocks
+        hi = (b + 1) * n // blocks
+        a = acc[b]
+        a[:, :] = 0.0
+        for i in range(lo, hi):
+            dissipated[i] += pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner,
+                                      pair_xi, a, store, pair_force, pair_half, y_eff, g_eff,
+                                      beta, mu, dt)
     for i in prange(n):
-        dissipated[i] += pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi,
-                                  pair_force, pair_q, pair_half, y_eff, g_eff, beta, mu, dt)
-    for i in prange(n):
-        fx, fy, fz, tx, ty, tz = gather_pairs(i, radius, row_start, rev_start, rev_pair,
-                                              pair_force, pair_q, pair_half)
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        for b in range(blocks):
+            fx += acc[b, i, 0]
+            fy += acc[b, i, 1]
+            fz += acc[b, i, 2]
+            tx += acc[b, i, 3]
+            ty += acc[b, i, 4]
+            tz += acc[b, i, 5]
         if wall_kind.shape[0] > 0:
             wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(
                 i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal, wall_r_in,
@@ -48,12 +71,12 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
         torque[i, 2] = tz
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
             pos, vel, omega, vpred, wpred, force, torque, radius, mass, inv_mass, inv_inertia,
-            pos_build, row_start, partner, rev_start, rev_pair, pair_xi, pair_force, pair_q,
-            pair_half, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega,
-            wall_xi, wall_force, dissipated, quat):
+            pos_build, row_start, partner, pair_xi, acc, store, pair_force, pair_half,
+            wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
+            wall_force, dissipated, quat):
     """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
     n = pos.shape[0]
     done = 0
@@ -68,8 +91,8 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
             if moved > 0:
                 return done, True
         compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu, pos, vpred, wpred, force, torque,
-                       radius, mass, row_start, partner, rev_start, rev_pair, pair_xi, pair_force,
-                       pair_q, pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
+                       radius, mass, row_start, partner, pair_xi, acc, store, pair_force,
+                       pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
                        wall_r_out, wall_omega, wall_xi, wall_force, dissipated)
         for i in prange(n):
             kick(i, dt, vel, force, inv_mass)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from .jit import kernel
 
 from .contact import elastic_energy, hertz_mindlin
 
@@ -62,7 +62,7 @@ def _unit(v) -> tuple[float, float, float]:
     return tuple((a / np.linalg.norm(a)).tolist())
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def closest_point(kind, px, py, pz, ax, ay, az, r_in, r_out, x, y, z):
     """Closest point (cx, cy, cz) of a wall to the point (x, y, z); valid=False when none."""
     dx = x - px
@@ -94,7 +94,20 @@ def closest_point(kind, px, py, pz, ax, ay, az, r_in, r_out, x, y, z):
     return px + h * ax + s * qx, py + h * ay + s * qy, pz + h * az + s * qz, True
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
+def _release(i, w, wall_xi, wall_force, store):
+    """No contact of grain i with wall w: clear its spring (and stored force) if set."""
+    if wall_xi[i, w, 0] != 0.0 or wall_xi[i, w, 1] != 0.0 or wall_xi[i, w, 2] != 0.0:
+        wall_xi[i, w, 0] = 0.0
+        wall_xi[i, w, 1] = 0.0
+        wall_xi[i, w, 2] = 0.0
+    if store:
+        wall_force[i, w, 0] = 0.0
+        wall_force[i, w, 1] = 0.0
+        wall_force[i, w, 2] = 0.0
+
+
+@kernel(inline="always")
 def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal,
                          wall_r_in, wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff,
                          beta, mu, dt):
@@ -122,13 +135,20 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
         ax = wall_normal[w, 0]
         ay = wall_normal[w, 1]
         az = wall_normal[w, 2]
-        # cheap rejection for plates: distance to the plane
+        # cheap rejections: distance to a plate's plane, to a cylinder's axis
+        dx = x - px
+        dy = y - py
+        dz = z - pz
+        h = dx * ax + dy * ay + dz * az
         if wall_kind[w] == PLATE:
-            h = (x - px) * ax + (y - py) * ay + (z - pz) * az
             if h >= r or h <= -r:
-                wall_xi[i, w, 0] = 0.0
-                wall_xi[i, w, 1] = 0.0
-                wall_xi[i, w, 2] = 0.0
+                _release(i, w, wall_xi, wall_force, store)
+                continue
+        else:
+            rho2 = dx * dx + dy * dy + dz * dz - h * h
+            inner = wall_r_out[w] - r
+            if inner > 0.0 and rho2 < inner * inner:
+                _release(i, w, wall_xi, wall_force, store)
                 continue
         cx, cy, cz, valid = closest_point(wall_kind[w], px, py, pz, ax, ay, az, wall_r_in[w],
                                           wall_r_out[w], x, y, z)
@@ -137,13 +157,7 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
         ddz = z - cz
         dist2 = ddx * ddx + ddy * ddy + ddz * ddz
         if not valid or dist2 >= r * r or dist2 == 0.0:
-            wall_xi[i, w, 0] = 0.0
-            wall_xi[i, w, 1] = 0.0
-            wall_xi[i, w, 2] = 0.0
-            if store:
-                wall_force[i, w, 0] = 0.0
-                wall_force[i, w, 1] = 0.0
-                wall_force[i, w, 2] = 0.0
+            _release(i, w, wall_xi, wall_force, store)
             continue
         dist = math.sqrt(dist2)
         nx = ddx / dist
@@ -186,7 +200,7 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
     return fx, fy, fz, tx, ty, tz, diss
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out):
     cx, cy, cz, valid = closest_point(
         wall_kind[w], wall_point[w, 0], wall_point[w, 1], wall_point[w, 2], wall_normal[w, 0],
@@ -200,7 +214,7 @@ def _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal, wall_r_
     return max(0.0, radius[i] - math.sqrt(dx * dx + dy * dy + dz * dz))
 
 
-@njit(cache=True)
+@kernel()
 def wall_elastic_energy(pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out,
                         wall_xi, y_eff, g_eff):
     """Elastic energy (J) stored in all grain-wall contacts."""
@@ -215,7 +229,7 @@ def wall_elastic_energy(pos, radius, wall_kind, wall_point, wall_normal, wall_r_
     return e
 
 
-@njit(cache=True)
+@kernel()
 def wall_max_overlap(pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out):
     """Largest grain-wall overlap (m)."""
     m = 0.0
