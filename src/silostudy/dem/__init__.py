@@ -7,6 +7,7 @@ the cache files of this package are dropped whenever any source file here change
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
 
@@ -29,4 +30,13 @@ def _drop_stale_numba_cache() -> None:
         pass
 
 
+def _pin_threading_layer() -> None:
+    """OpenMP first: on the 2-core development machine it scales 1.9x with 2 threads, workqueue
+    1.4x (and workqueue is 2x slower serially). A user's NUMBA_THREADING_LAYER still wins."""
+    import numba
+    if "NUMBA_THREADING_LAYER" not in os.environ:
+        numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+
+
 _drop_stale_numba_cache()
+_pin_threading_layer()

@@ -162,7 +162,8 @@ class Engine:
                        g["mass"], self.row_start, self.partner, self.pair_xi,
                        self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
                        self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in,
-                       self.wall_r_out, self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"])
+                       self.wall_r_out, self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"],
+                       g["vel"], g["inv_mass"], 0.0)
 
     def run(self, nsteps: int) -> None:
         """Advance by exactly `nsteps` steps (rebuilding the neighbour list whenever needed)."""

@@ -7,7 +7,7 @@ One step from t to t + dt, per grain:
             predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m,  w(t+dt) = w(t+dt/2) + dt/2 T(t)/I
             (velocity-dependent contact forces at t + dt use these predictions)
     forces: F(t+dt), T(t+dt) from x(t+dt) and the predicted velocities
-    kick:   v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m
+    kick:   v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m     (fused into the force pass, dem.stepper)
 
 `omega` holds w at the half step; the full-step estimate w(t) = w(t-dt/2) + dt/2 T(t)/I is what
 outputs report. Orientation quaternions are integrated only when a scene asks for them.
@@ -38,15 +38,6 @@ def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_ine
         d = pos[i, k] - pos_build[i, k]
         moved += d * d
     return 1 if moved > limit2 else 0
-
-
-@kernel(inline="always")
-def kick(i, dt, vel, force, inv_mass):
-    """Second half-kick of grain i with the new force."""
-    h = 0.5 * dt * inv_mass[i]
-    vel[i, 0] += h * force[i, 0]
-    vel[i, 1] += h * force[i, 1]
-    vel[i, 2] += h * force[i, 2]
 
 
 @kernel()

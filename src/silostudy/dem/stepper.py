@@ -11,7 +11,7 @@ from numba import prange
 
 from .jit import kernel
 
-from .integrate import drift, kick, rotate_quaternions
+from .integrate import drift, rotate_quaternions
 from .pairs import pair_row
 from .walls import wall_forces_on_grain
 
@@ -21,10 +21,11 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
                    pos, vpred, wpred, force, torque, radius, mass,
                    row_start, partner, pair_xi, acc, store, pair_force, pair_half,
                    wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-                   wall_force, dissipated):
+                   wall_force, dissipated, vel, inv_mass, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
-    `acc` has one (n, 6) accumulator per block of rows (its first axis fixes the blocks).
+    `acc` has one (n, 6) accumulator per block of rows (its first axis fixes the blocks). With
+    kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass.
     """
     n = pos.shape[0]
     blocks = acc.shape[0]
@@ -63,12 +64,20 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
             tz += wtz
             dissipated[i] += d
         m = mass[i]
-        force[i, 0] = fx + m * gx
-        force[i, 1] = fy + m * gy
-        force[i, 2] = fz + m * gz
+        fx += m * gx
+        fy += m * gy
+        fz += m * gz
+        force[i, 0] = fx
+        force[i, 1] = fy
+        force[i, 2] = fz
         torque[i, 0] = tx
         torque[i, 1] = ty
         torque[i, 2] = tz
+        if kick_dt > 0.0:
+            h = 0.5 * kick_dt * inv_mass[i]
+            vel[i, 0] += h * fx
+            vel[i, 1] += h * fy
+            vel[i, 2] += h * fz
 
 
 @kernel(parallel=True)
@@ -93,8 +102,6 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
         compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu, pos, vpred, wpred, force, torque,
                        radius, mass, row_start, partner, pair_xi, acc, store, pair_force,
                        pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
-                       wall_r_out, wall_omega, wall_xi, wall_force, dissipated)
-        for i in prange(n):
-            kick(i, dt, vel, force, inv_mass)
+                       wall_r_out, wall_omega, wall_xi, wall_force, dissipated, vel, inv_mass, dt)
         done += 1
     return done, False

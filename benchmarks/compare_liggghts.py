@@ -1,0 +1,91 @@
+"""silostudy versus LIGGGHTS on the same settled bed, same machine, same run.
+
+    python benchmarks/compare_liggghts.py [--particles 4000] [--steps 2000] [--out DIR]
+
+Needs the `liggghts` executable (Debian: apt-get install liggghts). Makes the bed with
+`silostudy fill` (the standard benchmark scene), writes it as a LIGGGHTS data file, times LIGGGHTS
+(serial) on it, then silostudy with 1 and 2 threads on the same bed, and prints particle-steps/s.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from silostudy.bench import bench_study
+from silostudy.silo.config import study_from_dict
+from silostudy.silo.geometry import silo_walls
+from silostudy.silo.protocol import _engine, fill
+
+HERE = Path(__file__).parent
+
+
+def write_data(path: Path, pos: np.ndarray, diameter: float, density: float, rc: float) -> None:
+    top = pos[:, 2].max() + 0.05
+    lines = ["LIGGGHTS data file of a silostudy bed", "", f"{len(pos)} atoms", "1 atom types", "",
+             f"{-rc - 0.01} {rc + 0.01} xlo xhi", f"{-rc - 0.01} {rc + 0.01} ylo yhi",
+             f"-0.01 {top} zlo zhi", "", "Atoms", ""]
+    lines += [f"{i + 1} 1 {diameter} {density} {x:.9e} {y:.9e} {z:.9e}"
+              for i, (x, y, z) in enumerate(pos)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def liggghts_rate(workdir: Path, steps: int, n: int) -> float:
+    shutil.copy(HERE / "liggghts" / "settled.in", workdir / "settled.in")
+    res = subprocess.run(["liggghts", "-in", "settled.in", "-var", "steps", str(steps), "-echo",
+                          "none", "-log", "log.liggghts"], cwd=workdir, capture_output=True,
+                         text=True, check=True)
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms",
+                       res.stdout)
+    seconds, nsteps, atoms = loops[-1]
+    return int(atoms) * int(nsteps) / float(seconds)
+
+
+def silostudy_rate(study, filled, steps: int, threads: int) -> float:
+    import numba
+    numba.set_num_threads(threads)
+    e = _engine(study, filled.position.values, filled.velocity.values,
+                filled.angular_velocity.values, silo_walls(study.silo_radius))
+    e.run(200)
+    best = np.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        e.run(steps)
+        best = min(best, time.perf_counter() - t)
+    return e.n * steps / best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--particles", type=int, default=4000)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--out", default=None, help="write the figures as JSON here")
+    a = ap.parse_args()
+    study = study_from_dict(bench_study(a.particles))
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        filled = fill(study, 1, tmp / "fill.nc", log=open(os.devnull, "w"))
+        write_data(tmp / "bed.data", filled.position.values, study.diameter,
+                   study.material.density, study.silo_radius)
+        lig = liggghts_rate(tmp, a.steps, a.particles)
+    serial = silostudy_rate(study, filled, a.steps, 1)
+    two = silostudy_rate(study, filled, a.steps, 2)
+    out = {"particles": a.particles, "steps": a.steps, "liggghts_serial": lig,
+           "silostudy_serial": serial, "silostudy_2_threads": two,
+           "serial_ratio": serial / lig, "thread_scaling": two / serial}
+    print(json.dumps(out, indent=1))
+    if a.out:
+        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.out).write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
