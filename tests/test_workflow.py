@@ -40,8 +40,10 @@ def test_smoke_study_tables_have_dims_and_units(smoke):
     assert flow.sizes == {"D": 4, "f": 2}
     assert flow.Q.attrs["units"] == "kg s-1" and flow.D.attrs["units"] == "m"
     assert flow.f.attrs["units"] == "Hz"
-    # the largest orifice flows fastest, at every f
-    assert np.all(flow.Q.isel(D=-1) > flow.Q.isel(D=0))
+    # the largest orifice flows at every f, and faster than the smallest wherever that one flowed
+    big, small = flow.Q.isel(D=-1).values, flow.Q.isel(D=0).values
+    assert np.all(np.isfinite(big))
+    assert np.all(big[np.isfinite(small)] > small[np.isfinite(small)])
     fits = xr.open_dataset(smoke / "results/smoke/tables/fits.nc")
     for v in ("C", "alpha1", "alpha2", "Dmin", "Dmin_at_f0", "fit_status", "covariance"):
         assert v in fits

@@ -7,9 +7,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
-from .validate import ConfigError
+# numpy's OpenBLAS threads spin and steal cores from the Numba kernels; the simulations do no BLAS
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from .validate import ConfigError  # noqa: E402
 
 
 def _cmd_run(a) -> None:

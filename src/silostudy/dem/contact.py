@@ -60,7 +60,13 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
         xiz -= xi_n * nz
         new2 = old2 - xi_n * xi_n
         if new2 > 0.0:
-            scale = math.sqrt(old2 / new2)
+            ratio = xi_n * xi_n / new2
+            # sqrt(old2 / new2) = sqrt(1 + ratio); the plane turns little in a step, so the
+            # series (error < ratio^3 / 16 < 1e-13 here) saves a square root
+            if ratio < 1e-4:
+                scale = 1.0 + ratio * (0.5 - 0.125 * ratio)
+            else:
+                scale = math.sqrt(1.0 + ratio)
             xix *= scale
             xiy *= scale
             xiz *= scale
