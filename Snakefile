@@ -6,7 +6,11 @@ from snakemake.utils import min_version, validate
 
 min_version("8.0")
 
-configfile: "config/config.yaml"
+# the default config only when none is given: `--configfile` must not inherit its keys
+if not config:
+
+    configfile: "config/config.yaml"
+
 
 validate(config, "workflow/schemas/config.schema.yaml")
 
@@ -15,6 +19,8 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reduce.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/cg.smk"
+include: "workflow/rules/figures_cg.smk"
 
 
 rule all:
@@ -22,3 +28,5 @@ rule all:
         f"{ROOT}/tables/flowrate.nc",
         f"{ROOT}/tables/fits.nc",
         FIGURES,
+        [f"{ROOT}/tables/kinetic_pressure.nc"] if CG_RUNS else [],
+        CG_FIGURES,

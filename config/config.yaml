@@ -32,12 +32,12 @@ discharge:
   stop_fraction: 0.85
   record_interval: 1.0e-3    # s
   clog_time: 0.5             # s without a grain leaving = clog (ends the run at f = 0)
-  snapshots: {interval: 0.05, start: 0.5, contacts: true, region_radius: 0.03, region_height: 0.05}
+  snapshots: {interval: 0.1, start: 0.2, contacts: false}   # for coarse-graining (below)
 sweep:
   diameters: [0.0145, 0.020, 0.028, 0.036, 0.046]   # m: 2.5, 3.45, 4.8, 6.2, 7.9 d
   frequencies: [0.0, 0.3, 0.6, 1.0]                 # Hz
   replicates: 1
-  snapshot_runs: []
+  snapshot_runs: all        # every run writes snapshots: <p_k>(D, f) needs them all
 flowrate:
   window: 0.1                # s
   skip: 0.2                  # s
@@ -45,3 +45,9 @@ flowrate:
 figures:
   fig3_frequencies: [0.0, 0.3, 1.0]
   fig5_diameters: [0.028, 0.036, 0.046]
+coarse_graining:
+  nr: 40                     # radial nodes on (0, Rc]
+  nz: 61                     # heights from -D/2 to the bed top (z = 0 is a node)
+  times: [0.5, 1.0, 1.5]     # s: the maps of Figs. 6-8
+  map_diameter: 0.036        # m: the orifice of Figs. 6-9 (the paper's 6.2 d)
+  pressure_diameters: [0.020, 0.036]   # m: Fig. 10 (the paper's 3.45 d and 6.2 d)

@@ -18,11 +18,12 @@ discharge:
   stop_fraction: 0.9
   record_interval: 1.0e-3
   clog_time: 0.2
-  snapshots: {interval: 0.1, contacts: true}
+  snapshots: {interval: 0.02, contacts: false}
 sweep:
   diameters: [0.012, 0.016, 0.020, 0.026]   # m
   frequencies: [0.0, 1.0]                   # Hz
   replicates: 1
-  snapshot_runs: [[0.020, 1.0]]
+  snapshot_runs: [[0.020, 0.0], [0.020, 1.0], [0.026, 0.0], [0.026, 1.0]]
 flowrate: {window: 0.05, skip: 0.05, max_fraction: 0.8}
 figures: {fig3_frequencies: [0.0, 1.0]}
+coarse_graining: {nr: 20, nz: 41, times: [0.2, 0.4], map_diameter: 0.020, pressure_diameters: [0.020, 0.026]}

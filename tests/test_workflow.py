@@ -51,11 +51,33 @@ def test_smoke_study_tables_have_dims_and_units(smoke):
 
 
 @pytest.mark.slow
+def test_smoke_coarse_graining_tables_and_mass_flux_check(smoke):
+    table = xr.open_dataset(smoke / "results/smoke/tables/kinetic_pressure.nc")
+    assert table.kinetic_pressure.dims == ("D", "f")
+    assert table.kinetic_pressure.attrs["units"] == "Pa"
+    assert np.all(table.kinetic_pressure.values > 0)
+    runs = sorted((smoke / "results/smoke/cg").glob("*/*/kinetic_pressure.nc"))
+    assert len(runs) == 4
+    for path in runs:
+        kp = xr.open_dataset(path)
+        # the paper's argument: the orifice flux of <P_z> is the flow rate from M(t), within its CI
+        q_fields, ci = float(kp.flow_rate_from_fields), float(kp.flow_rate_from_fields_ci95)
+        assert abs(q_fields - float(kp.flow_rate_from_mass)) < max(ci, 0.05 * q_fields), path
+        fields = xr.open_dataset(path.parent / "cg_fields.nc")
+        assert fields.volume_fraction.dims == ("time", "r", "z")
+        assert fields.velocity_theta.attrs["units"] == "m s-1"
+        orifice = xr.open_dataset(path.parent / "cg_orifice.nc")
+        assert 0.0 in orifice.z.values and orifice.orifice_velocity_z.dims == ("r",)
+
+
+@pytest.mark.slow
 def test_smoke_study_figures_exist_and_are_not_empty(smoke):
     figs = sorted((smoke / "results/smoke/figures").iterdir())
     names = {p.name for p in figs}
     for n in ("fig2_discharged_mass", "fig3_flow_rate_vs_diameter", "fig4_normalised_flow_rate",
-              "fig5_large_orifices"):
+              "fig5_large_orifices", "fig6_volume_fraction", "fig7_velocity",
+              "fig8_azimuthal_velocity", "fig9_orifice_profiles", "fig10_kinetic_pressure_maps",
+              "fig11_kinetic_pressure_vs_f"):
         assert f"{n}.png" in names and f"{n}.pdf" in names
     assert all(p.stat().st_size > 5000 for p in figs)
 
@@ -63,6 +85,7 @@ def test_smoke_study_figures_exist_and_are_not_empty(smoke):
 @pytest.mark.slow
 def test_smoke_rules_have_logs_and_benchmarks(smoke):
     logs = list((smoke / "results/smoke/logs").glob("discharge-*.log"))
+    assert len(list((smoke / "results/smoke/logs").glob("cg-*.log"))) == 4
     assert len(logs) == 8
     assert any("particle-steps/s" in p.read_text() for p in logs)
     assert len(list((smoke / "results/smoke/benchmarks").glob("discharge-*.tsv"))) == 8
@@ -96,7 +119,8 @@ def test_changing_physics_gives_new_output_paths(smoke):
     text = res.stdout + res.stderr
     counts = {l.split()[0]: l.split()[-1] for l in text.splitlines()
               if len(l.split()) == 2 and l.split()[-1].isdigit()}
-    assert counts.get("fill") == "1" and counts.get("discharge") == "8"
+    assert counts.get("fill") == "1"
+    assert counts.get("discharge") == "4" and counts.get("discharge_with_snapshots") == "4"
 
 
 @pytest.mark.parametrize("change, words", [

@@ -33,16 +33,21 @@ def mm(D):
     return f"{D * 1e3:g}"
 
 
-SNAPSHOT_RUNS = {(mm(D), f"{f:g}") for D, f in SWEEP.get("snapshot_runs", [])}
 RUNS = [(mm(D), f"{f:g}", r) for D in SWEEP["diameters"] for f in SWEEP["frequencies"]
         for r in range(REPLICATES)]
+_snap = SWEEP.get("snapshot_runs", [])
+SNAPSHOT_RUNS = ({(D, f) for D, f, _ in RUNS} if _snap == "all"
+                 else {(mm(D), f"{f:g}") for D, f in _snap})
 
 
 def run_dir(D, f, r):
-    return f"{ROOT}/runs/{PROTOCOL}/D{D}mm_f{f}Hz_r{r}"
+    """Runs that write snapshots live under snap/ (their rule has a second output)."""
+    kind = "snap" if (D, f) in SNAPSHOT_RUNS else "plain"
+    return f"{ROOT}/runs/{PROTOCOL}/{kind}/D{D}mm_f{f}Hz_r{r}"
 
 
 DISCHARGES = [f"{run_dir(D, f, r)}/discharge.nc" for D, f, r in RUNS]
+SNAPSHOT_DIRS = [run_dir(D, f, r) for D, f, r in RUNS if (D, f) in SNAPSHOT_RUNS]
 
 
 def estimated_minutes(n_steps_fraction=1.0):

@@ -42,16 +42,23 @@ def fill_of(wildcards):
     return f"{ROOT}/fill/{PHYSICS}/seed{seed}.nc"
 
 
+DISCHARGE_CMD = (
+    "{SILOSTUDY} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
+    "--frequency {wildcards.f} --threads {threads} --snapshots {params.snapshots} "
+    "--out {params.out} 2> {log}"
+)
+
+
 rule discharge:
-    """Open the orifice, turn the bottom, record M(t) (and snapshots where asked)."""
+    """Open the orifice, turn the bottom, record M(t)."""
     input:
         config=rules.study_config.output.discharge,
         fill=fill_of,
     output:
-        f"{ROOT}/runs/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
+        f"{ROOT}/runs/{PROTOCOL}/plain/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
     params:
         diameter=lambda wc: float(wc.D) / 1000.0,
-        snapshots=lambda wc: "config" if (wc.D, wc.f) in SNAPSHOT_RUNS else "off",
+        snapshots="off",
         out=lambda wc, output: os.path.dirname(output[0]),
     log:
         f"{ROOT}/logs/discharge-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.log",
@@ -62,6 +69,14 @@ rule discharge:
         mem_mb=lambda wc: 500 + STUDY.count // 100,
         runtime=lambda wc: estimated_minutes(),
     shell:
-        "{SILOSTUDY} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
-        "--frequency {wildcards.f} --threads {threads} --snapshots {params.snapshots} "
-        "--out {params.out} 2> {log}"
+        DISCHARGE_CMD
+
+
+use rule discharge as discharge_with_snapshots with:
+    output:
+        discharge=f"{ROOT}/runs/{PROTOCOL}/snap/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
+        snapshots=f"{ROOT}/runs/{PROTOCOL}/snap/D{{D}}mm_f{{f}}Hz_r{{r}}/snapshots.nc",
+    params:
+        diameter=lambda wc: float(wc.D) / 1000.0,
+        snapshots="config",
+        out=lambda wc, output: os.path.dirname(output[0]),

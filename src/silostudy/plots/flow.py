@@ -58,8 +58,8 @@ def fig3_flow_rate_vs_diameter(flow: xr.Dataset, fits: xr.Dataset, path,
     ax.set_xlabel("orifice diameter D (mm)")
     ax.set_ylabel("flow rate Q (g/s)")
     ax.set_title("Fig. 3: flow rate versus orifice diameter")
-    ax.legend(loc="upper left")
-    ins = ax.inset_axes([0.62, 0.1, 0.34, 0.34])
+    ax.legend(loc="lower right")
+    ins = ax.inset_axes([0.1, 0.55, 0.32, 0.32])
     ok = np.isfinite(fits.Dmin.values)
     if ok.any():
         ins.errorbar(fits.f[ok], fits.Dmin[ok] / d, yerr=fits.Dmin_stderr[ok] / d, fmt="s", ms=3,

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 10,
                      "axes.grid": True, "grid.alpha": 0.3, "legend.fontsize": 8,
-                     "legend.frameon": False})
+                     "legend.frameon": False, "figure.constrained_layout.use": True})
 
 
 def save(fig, path: str | Path) -> list[Path]:

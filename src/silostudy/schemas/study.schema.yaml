@@ -74,9 +74,11 @@ properties:
       frequencies: {type: array, items: {type: number, minimum: 0}, minItems: 1, description: "bottom rotation frequencies f in Hz, each >= 0"}
       replicates: {type: integer, minimum: 1, description: ">= 1 and at most the number of fill seeds"}
       snapshot_runs:
-        type: array
-        description: "[D, f] pairs (m, Hz) whose discharges also write snapshots (coarse-graining)"
-        items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
+        description: "runs whose discharges also write snapshots for coarse-graining: 'all', or a list of [D, f] pairs (m, Hz)"
+        oneOf:
+          - {const: all}
+          - type: array
+            items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
   flowrate:
     type: object
     additionalProperties: false
@@ -89,4 +91,13 @@ properties:
     additionalProperties: true
   coarse_graining:
     type: object
-    additionalProperties: true
+    additionalProperties: false
+    description: "fields of the snapshot runs (see silostudy.reduce.cgfields)"
+    properties:
+      width: {type: number, exclusiveMinimum: 0, description: "m, > 0 (default: the grain radius)"}
+      cutoff_widths: {type: number, exclusiveMinimum: 0, description: "> 0: cutoff in widths (default 3)"}
+      nr: {type: integer, minimum: 2, description: ">= 2 radial nodes"}
+      nz: {type: integer, minimum: 3, description: ">= 3 heights"}
+      times: {type: array, items: {type: number, minimum: 0}, description: "s, snapshot times for the maps"}
+      map_diameter: {type: number, exclusiveMinimum: 0, description: "m: the orifice of Figs. 6-9"}
+      pressure_diameters: {type: array, items: {type: number, exclusiveMinimum: 0}, description: "m: a small and a large orifice for Fig. 10"}

@@ -279,6 +279,9 @@ def _snapshot_writer(out: Path, engine: Engine, study: Study, diameter, frequenc
     return SnapshotWriter(out / "snapshots.nc", engine.n_total, fields,
                           _attrs(study, orifice_diameter=diameter, rotation_frequency=frequency,
                                  grain_radius=study.radius,
+                                 **{f"region_{k}": study.snapshots[f"region_{k}"]
+                                    for k in ("radius", "height")
+                                    if f"region_{k}" in study.snapshots},
                                  contacts=int(engine.g["wall_force"].shape[0] > 0),
                                  snapshot_interval=study.snapshots["interval"]),
                           resume=resume)

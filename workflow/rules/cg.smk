@@ -1,0 +1,46 @@
+# Coarse-graining of the snapshot runs: per-run fields, then the (D, f) table of <p_k>.
+
+CG_SETTINGS = {k: v for k, v in config.get("coarse_graining", {}).items()
+               if k in ("width", "cutoff_widths", "nr", "nz", "times")}
+CG_SETTINGS.update({k: config.get("flowrate", {})[k] for k in ("skip", "max_fraction")
+                    if k in config.get("flowrate", {})})
+
+
+def cg_dir(run):
+    return run.replace(f"/runs/{PROTOCOL}/snap/", f"/cg/{PROTOCOL}/")
+
+
+CG_RUNS = [cg_dir(d) for d in SNAPSHOT_DIRS]
+
+
+rule coarse_grain:
+    """Fields at chosen times, time-averaged maps and orifice profiles, <p_k> near the orifice."""
+    input:
+        snapshots=f"{ROOT}/runs/{PROTOCOL}/snap/D{{D}}mm_f{{f}}Hz_r{{r}}/snapshots.nc",
+        discharge=f"{ROOT}/runs/{PROTOCOL}/snap/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
+    output:
+        fields=f"{ROOT}/cg/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/cg_fields.nc",
+        orifice=f"{ROOT}/cg/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/cg_orifice.nc",
+        pressure=f"{ROOT}/cg/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/kinetic_pressure.nc",
+    params:
+        settings=CG_SETTINGS,
+    log:
+        f"{ROOT}/logs/cg-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/cg-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.tsv"
+    script:
+        "../scripts/coarse_grain.py"
+
+
+rule kinetic_pressure:
+    """<p_k>(D, f) with 95% CIs and the orifice mass-flux check, one table."""
+    input:
+        [f"{d}/kinetic_pressure.nc" for d in CG_RUNS],
+    output:
+        f"{ROOT}/tables/kinetic_pressure.nc",
+    log:
+        f"{ROOT}/logs/kinetic_pressure.log",
+    benchmark:
+        f"{ROOT}/benchmarks/kinetic_pressure.tsv"
+    script:
+        "../scripts/kinetic_pressure.py"

@@ -1,0 +1,25 @@
+"""Rule coarse_grain: snapshots.nc + discharge.nc -> cg_fields.nc, cg_orifice.nc, kinetic_pressure.nc."""
+import sys
+import time
+
+from silostudy.io import write_netcdf
+from silostudy.reduce.cgfields import CGSettings, coarse_grain_run
+
+log = open(snakemake.log[0], "w")
+settings = dict(snakemake.params.settings)
+if "times" in settings:
+    settings["times"] = tuple(settings["times"])
+start = time.perf_counter()
+
+
+def progress(k, n):
+    if k % 10 == 0 or k == n - 1:
+        print(f"frame {k + 1} / {n}, {time.perf_counter() - start:.1f} s", file=log, flush=True)
+
+
+fields, mean, pressure = coarse_grain_run(snakemake.input.snapshots, snakemake.input.discharge,
+                                          CGSettings(**settings), progress)
+write_netcdf(fields, snakemake.output.fields)
+write_netcdf(mean, snakemake.output.orifice)
+write_netcdf(pressure, snakemake.output.pressure)
+print(pressure, file=log)
