@@ -104,3 +104,21 @@ def test_run_writes_trajectory_and_energy(tmp_path):
     ke = energy.kinetic_translational.values
     assert ke[-1] / ke[0] == pytest.approx(0.81, rel=0.01)
     assert "scene" in traj.attrs and "silostudy_version" in traj.attrs
+
+
+def test_run_that_goes_bad_stops_with_the_cause_and_keeps_what_it_had(tmp_path):
+    """The declared impact speed passes the time-step check, but the grains are 200 times
+    faster: the overlap passes 5% of d, the run stops at once with exit code 3."""
+    doc = copy.deepcopy(TWO_GRAINS)
+    doc["grains"]["velocities"] = [[10.0, 0, 0], [-10.0, 0, 0]]
+    doc["impact_speed"] = 0.1
+    doc["time_step"] = 2e-5
+    doc["outputs"] = {"snapshot_interval": 2e-5, "energy_interval": 2e-5}
+    path = tmp_path / "fast.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    res = subprocess.run([sys.executable, "-m", "silostudy.cli", "run", str(path), "--out",
+                          str(tmp_path / "out")], capture_output=True, text=True)
+    assert res.returncode == 3, res.stderr
+    assert "overlap" in res.stderr and "time step" in res.stderr
+    assert (tmp_path / "out" / "trajectory.nc.partial").exists()
+    assert not (tmp_path / "out" / "trajectory.nc").exists()

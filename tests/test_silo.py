@@ -180,3 +180,35 @@ def test_corrupt_checkpoint_is_refused(filled, tmp_path):
     (tmp_path / "checkpoint.npz").write_bytes(b"0" * 64 + b"\nnot a checkpoint")
     with pytest.raises(ConfigError, match="corrupt"):
         discharge(s, path, 0.03, 0.0, tmp_path, log=open(os.devnull, "w"))
+
+
+@pytest.mark.parametrize("diameter, frequency", [(D, 5.0), (0.025, 5.0), (0.025, 0.0),
+                                                  (0.0125, 1.0)],
+                         ids=["D=d,f=5Hz", "D=Rc,f=5Hz", "D=Rc,f=0", "D=Rc/2,f=1Hz"])
+def test_discharge_extremes_stay_sane(filled, tmp_path, diameter, frequency):
+    _, path = filled
+    s = study(discharge={"duration": 0.3, "clog_time": 1.0})
+    ds = discharge(s, path, diameter, frequency, tmp_path, log=open(os.devnull, "w"))
+    assert ds.attrs["status"] in ("finished", "emptied")
+    # overlaps stay below a Hertz impact at the fastest speed the scene can produce (free fall
+    # through the orifice region plus the bottom's rim speed): soft grains, no blow-up
+    v = math.sqrt(2 * 9.81 * 0.05) + 2 * math.pi * frequency * s.silo_radius
+    m_eff, r_eff = s.grain_mass / 2, s.radius / 2
+    y_eff = s.material.effective_youngs_modulus
+    hertz = (15 * m_eff * v ** 2 / (16 * y_eff * math.sqrt(r_eff))) ** 0.4
+    assert ds.attrs["max_overlap"] < hertz
+    m = ds.discharged_mass.values
+    assert np.all(np.diff(m) >= 0)
+    assert np.allclose(ds.grains_in_silo.values * s.grain_mass + m, ds.attrs["total_mass"],
+                       rtol=1e-12)
+
+
+def test_fill_at_the_silos_capacity(tmp_path):
+    from silostudy.silo.geometry import lattice_capacity
+    n = lattice_capacity(D / 2, 0.02, 0.05)
+    s = study(grains={"diameter": D, "count": n}, silo={"radius": 0.02, "height": 0.05})
+    ds = fill(s, 1, tmp_path / "fill.nc", log=open(os.devnull, "w"))
+    assert ds.sizes["grain"] == n and ds.attrs["max_overlap"] < 0.01 * D
+    with pytest.raises(ConfigError, match="at most"):
+        fill(study(grains={"diameter": D, "count": n + 1}, silo={"radius": 0.02, "height": 0.05}),
+             1, tmp_path / "f2.nc", log=open(os.devnull, "w"))

@@ -31,17 +31,26 @@ def _cmd_check(a) -> None:
         from .silo.config import describe_study
         print(describe_study(doc))
         return
-    from .scene import DT_LIMIT_FRACTION, DT_WARN_FRACTION, scene_from_dict
+    from .scene import dt_limits, scene_from_dict
     scene = scene_from_dict(doc)
     tc = scene.collision_time()
     ratio = scene.time_step / tc
+    limit, warn = dt_limits(scene.material.restitution)
     print(f"scene OK: {len(scene.positions)} grains, {len(scene.walls)} walls")
     print(f"Hertz collision time at impact speed {scene.collision_speed():.3g} m/s: {tc:.4g} s")
-    print(f"dt / t_collision = {ratio:.4f} (warn above {DT_WARN_FRACTION}, "
-          f"refused above {DT_LIMIT_FRACTION})")
-    if ratio > DT_WARN_FRACTION:
-        print(f"WARNING: dt is more than {DT_WARN_FRACTION} of the collision time; restitution and "
-              "overlaps lose accuracy", file=sys.stderr)
+    print(f"dt / t_collision = {ratio:.4f} (warn above {warn:g}, refused above {limit:.3g}, "
+          f"measured for e = {scene.material.restitution:g})")
+    if ratio > warn:
+        print(f"WARNING: dt is more than {warn:g} of the collision time: the restitution is off by "
+              "more than 1% (see README, 'Time step')", file=sys.stderr)
+
+
+def _cmd_stability(a) -> None:
+    from .io import write_netcdf
+    from .stability import stability_map
+    ds = stability_map()
+    write_netcdf(ds, a.out)
+    print(ds[["limit", "accurate_limit"]].to_dataframe().to_string())
 
 
 def _cmd_bench(a) -> None:
@@ -74,6 +83,10 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="validate a scene or study config without running it")
     c.add_argument("config")
     c.set_defaults(func=_cmd_check)
+
+    s = sub.add_parser("stability", help="measure the largest stable dt / t_collision per e")
+    s.add_argument("--out", required=True)
+    s.set_defaults(func=_cmd_stability)
 
     b = sub.add_parser("bench", help="particle-steps per second on the standard benchmark scene")
     b.add_argument("--particles", type=int, default=4000)
@@ -109,11 +122,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    from .dem.watchdog import SimulationError
     try:
         args.func(args)
     except ConfigError as exc:
         print(f"silostudy: error: {exc}", file=sys.stderr)
         return 2
+    except SimulationError as exc:
+        print(f"silostudy: the run went bad and was stopped: {exc}", file=sys.stderr)
+        return 3
     return 0
 
 

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .dem.watchdog import SimulationError, diagnose
 from .io import SnapshotWriter, write_netcdf
 from .progress import Progress
 from .scene import Scene
@@ -64,6 +65,11 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0) -
         engine.run(nxt - step)
         progress.add_work((nxt - step) * engine.n)
         step = nxt
+        problem = diagnose(engine)
+        if problem:
+            record(step)
+            writer.close(finish=False)
+            raise SimulationError(problem)
         record(step)
         progress.update(engine.time)
     writer.close()

@@ -16,10 +16,24 @@ from .dem.walls import WallSet
 from .material import Material, hertz_collision_time
 from .validate import ConfigError, check, read_yaml
 
-#: dt / t_collision above which `check` warns
-DT_WARN_FRACTION = 0.05
-#: dt / t_collision above which a scene is refused (measured: see README, "Time step")
-DT_LIMIT_FRACTION = 0.2
+#: Measured by `silostudy stability` (silostudy.stability; README, "Time step"): for restitution e,
+#: the largest stable dt / t_collision and the largest one that keeps e within 1%.
+#: (e, stable limit, accurate limit); regenerate with `silostudy stability --out FILE`.
+STABILITY_TABLE = ((0.05, 0.1, 0.005), (0.1, 0.175, 0.005), (0.3, 0.3, 0.02), (0.5, 0.35, 0.03),
+                   (0.7, 0.4, 0.125), (0.9, 0.5, 0.175), (1.0, 0.5, 0.15))
+#: a margin below the measured stability limit: refused above this fraction of it
+DT_MARGIN = 0.8
+
+
+def dt_limits(restitution: float) -> tuple[float, float]:
+    """(refuse above, warn above) for dt / t_collision at this restitution.
+
+    Taken from the measured row of the next smaller tabulated e (the limits fall with e), times
+    DT_MARGIN for the refusal.
+    """
+    rows = [r for r in STABILITY_TABLE if r[0] <= restitution + 1e-12] or [STABILITY_TABLE[0]]
+    _e, stable, accurate = rows[-1]
+    return DT_MARGIN * stable, accurate
 
 
 @dataclass
@@ -82,14 +96,16 @@ class Scene:
                       orientations=self.orientations or "orientation" in self.outputs.fields)
 
 
-def check_time_step(dt: float, collision_time: float, key: str = "time_step") -> float:
-    """Refuse dt above DT_LIMIT_FRACTION of the collision time; returns dt / t_collision."""
+def check_time_step(dt: float, collision_time: float, restitution: float,
+                    key: str = "time_step") -> float:
+    """Refuse dt above the measured stable fraction of the collision time; returns the ratio."""
     ratio = dt / collision_time
-    if ratio > DT_LIMIT_FRACTION:
+    limit, _ = dt_limits(restitution)
+    if ratio > limit:
         raise ConfigError(
             f"key '{key}': {dt:g} s is {ratio:.3f} of the Hertz collision time {collision_time:.3g} s;"
-            f" allowed: at most {DT_LIMIT_FRACTION} of it (<= {DT_LIMIT_FRACTION * collision_time:.3g}"
-            " s). Use a smaller time step or softer grains.")
+            f" allowed: at most {limit:.3g} of it (<= {limit * collision_time:.3g} s) for "
+            f"restitution {restitution:g}. Use a smaller time step or softer grains.")
     return ratio
 
 
@@ -191,7 +207,7 @@ def scene_from_dict(doc: dict) -> Scene:
                   outputs=outputs, neighbour_skin=doc.get("neighbour_skin"),
                   impact_speed=doc.get("impact_speed"),
                   orientations=bool(doc.get("orientations", False)), source=doc)
-    check_time_step(scene.time_step, scene.collision_time())
+    check_time_step(scene.time_step, scene.collision_time(), material.restitution)
     return scene
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..io import config_hash
 from ..material import Material, grain_mass, hertz_collision_time
-from ..scene import DT_LIMIT_FRACTION, check_time_step, material_from
+from ..scene import check_time_step, dt_limits, material_from
 from ..validate import ConfigError, check, read_yaml
 
 G = 9.81
@@ -111,7 +111,7 @@ def study_from_dict(doc: dict) -> Study:
         sink_depth=float(dis.get("sink_depth", 3 * d)),
         clog_time=float(dis.get("clog_time", 0.5)),
         snapshots=dict(dis.get("snapshots", {})))
-    check_time_step(study.time_step, study.collision_time())
+    check_time_step(study.time_step, study.collision_time(), material.restitution)
     return study
 
 
@@ -136,7 +136,8 @@ def describe_study(doc: dict) -> str:
         f"silo Rc = {s.silo_radius * 1e3:.1f} mm (Rc/d = {s.silo_radius / s.diameter:.1f}), "
         f"h = {s.silo_height * 1e3:.0f} mm",
         f"Hertz collision time at {s.impact_speed():.2f} m/s impact: {tc:.3g} s; "
-        f"dt / t_collision = {s.time_step / tc:.4f} (refused above {DT_LIMIT_FRACTION})",
+        f"dt / t_collision = {s.time_step / tc:.4f} (warn above {dt_limits(s.material.restitution)[1]:g}, "
+        f"refused above {dt_limits(s.material.restitution)[0]:.3g})",
         f"{runs} discharge runs of {s.duration:g} s = {steps:.3g} steps each, "
         f"{s.count * steps:.3g} particle-steps each (upper bound: grains leave)",
         f"estimated cost of one run at {rate:.3g} particle-steps/s per core ({source}): "

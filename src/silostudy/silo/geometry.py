@@ -24,6 +24,23 @@ def silo_walls(radius: float, orifice_diameter: float = 0.0, omega: float = 0.0)
     return walls
 
 
+def _layer(grain_radius: float, silo_radius: float, gap: float):
+    spacing = 2.0 * grain_radius * (1.0 + 2.0 * gap)
+    reach = silo_radius - grain_radius * (1.0 + gap)
+    k = np.arange(-int(reach / spacing), int(reach / spacing) + 1) * spacing
+    x, y = np.meshgrid(k, k, indexing="ij")
+    inside = x ** 2 + y ** 2 <= reach ** 2
+    return np.c_[x[inside], y[inside]], spacing
+
+
+def lattice_capacity(grain_radius: float, silo_radius: float, height: float,
+                     gap: float = 0.03) -> int:
+    """How many grains the initial lattice holds below `height` in a silo of `silo_radius`."""
+    layer, spacing = _layer(grain_radius, silo_radius, gap)
+    layers = int(np.floor((height - 2.0 * grain_radius * (1.0 + gap)) / spacing)) + 1
+    return len(layer) * max(layers, 0)
+
+
 def lattice_in_cylinder(count: int, grain_radius: float, silo_radius: float, height: float,
                         seed: int, gap: float = 0.03) -> np.ndarray:
     """`count` non-overlapping centres on the lowest sites of a jittered cubic lattice in the silo.
@@ -31,15 +48,9 @@ def lattice_in_cylinder(count: int, grain_radius: float, silo_radius: float, hei
     Raises ConfigError when fewer than `count` sites fit below `height`.
     """
     rng = np.random.default_rng(seed)
-    spacing = 2.0 * grain_radius * (1.0 + 2.0 * gap)
-    reach = silo_radius - grain_radius * (1.0 + gap)
-    k = np.arange(-int(reach / spacing), int(reach / spacing) + 1) * spacing
-    x, y = np.meshgrid(k, k, indexing="ij")
-    inside = x ** 2 + y ** 2 <= reach ** 2
-    layer = np.c_[x[inside], y[inside]]
+    layer, spacing = _layer(grain_radius, silo_radius, gap)
     per_layer = len(layer)
-    layers = int(np.floor((height - 2.0 * grain_radius * (1.0 + gap)) / spacing)) + 1
-    capacity = per_layer * max(layers, 0)
+    capacity = lattice_capacity(grain_radius, silo_radius, height, gap)
     if capacity < count:
         raise ConfigError(f"key 'grains.count': {count} grains cannot be placed in the silo "
                           f"(radius {silo_radius} m, height {height} m); allowed: at most "

@@ -17,6 +17,7 @@ import xarray as xr
 
 from .. import __version__
 from ..dem.engine import Engine
+from ..dem.watchdog import SimulationError, diagnose
 from ..io import SnapshotWriter, load_checkpoint, save_checkpoint, write_netcdf
 from ..progress import Progress
 from ..scene import check_time_step
@@ -111,13 +112,16 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
     while True:
         engine.run(chunk)
         progress.add_work(chunk * engine.n)
+        problem = diagnose(engine, kinetic_ceiling=kinetic_ceiling(study))
+        if problem:
+            raise SimulationError(f"fill: {problem}")
         ke = 0.5 * float(np.sum(engine.mass[:, None] * engine.vel ** 2)) / engine.n
         progress.update(engine.time, f"mean KE per grain {ke:.3g} J "
                                      f"(settled below {study.settle_kinetic_energy:.3g} J)")
         if engine.time >= study.fill_min_time and ke < study.settle_kinetic_energy:
             break
         if engine.time >= study.fill_max_time:
-            raise RuntimeError(f"fill did not settle within fill.max_time = {study.fill_max_time} s "
+            raise SimulationError(f"fill did not settle within fill.max_time = {study.fill_max_time} s "
                                f"(mean KE per grain {ke:.3g} J > {study.settle_kinetic_energy:.3g} J)")
         ckpt.maybe_save(engine.state, {"kind": "fill", "seed": seed})
     pos = engine.by_id("pos")
@@ -186,7 +190,8 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     rim_speed = omega * study.silo_radius
     from ..material import hertz_collision_time
     check_time_step(study.time_step, hertz_collision_time(
-        study.material, study.radius, max(study.impact_speed(), rim_speed)))
+        study.material, study.radius, max(study.impact_speed(), rim_speed)),
+        study.material.restitution)
     snaps = study.snapshots
     want_snapshots = "interval" in snaps
     engine = _engine(study, filled.position.values, filled.velocity.values,
@@ -217,6 +222,7 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         recorder.record(0.0, engine.ids, engine.pos[:, 2], engine.removed_ids)
     progress = Progress(f"discharge D={diameter * 1e3:.1f}mm f={frequency:g}Hz", study.duration,
                         stream=log)
+    ceiling = kinetic_ceiling(study, omega)
     while status == FLOWING:
         step = engine.step_count
         nxt = min(total, (step // k_rec + 1) * k_rec)
@@ -226,6 +232,9 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         progress.add_work((nxt - step) * engine.n)
         if engine.step_count % k_rec == 0 or engine.step_count == total:
             recorder.record(engine.time, engine.ids, engine.pos[:, 2], engine.removed_ids)
+            problem = diagnose(engine, kinetic_ceiling=ceiling)
+            if problem:
+                _fail(out, study, recorder, diameter, frequency, filled, engine, writer, problem)
         if writer is not None and engine.step_count >= snap_start and \
                 engine.step_count % snap_every == 0:
             _write_snapshot(writer, engine, snaps)
@@ -251,6 +260,23 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     return ds
 
 
+def kinetic_ceiling(study: Study, omega: float = 0.0) -> float:
+    """Mean kinetic energy per grain (J) no sane run reaches: 10 times what free fall over the
+    silo height, the rotating bottom's rim speed and 1 m/s could give."""
+    v2 = 2.0 * G * study.silo_height + (omega * study.silo_radius) ** 2 + 1.0
+    return 10.0 * 0.5 * study.grain_mass * v2
+
+
+def _fail(out, study, recorder, diameter, frequency, filled, engine, writer, problem):
+    """Write what the run had (discharge.failed.nc, kept by Snakemake) and stop with the cause."""
+    if writer is not None:
+        writer.close(finish=False)
+    ds = _discharge_dataset(study, recorder, "failed", diameter, frequency, filled, engine)
+    ds.attrs["failure"] = problem
+    write_netcdf(ds, out / "discharge.failed.nc")
+    raise SimulationError(problem)
+
+
 def _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine) -> xr.Dataset:
     n_clogs = len(recorder.clog_start)
     return xr.Dataset(
@@ -268,6 +294,7 @@ def _discharge_dataset(study, recorder, status, diameter, frequency, filled, eng
                      total_mass=recorder.total_mass, clogs=n_clogs,
                      record_interval=study.record_interval, duration=study.duration,
                      discharge_hash=study.discharge_hash(), steps=engine.step_count,
+                     max_overlap=engine.max_overlap(),
                      neighbour_rebuilds=engine.rebuilds))
 
 
