@@ -12,21 +12,26 @@ if not config:
     configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
+if "levers" in config:
+    # the speed-accuracy trade study: snakemake -j2 tradeoff --configfile config/tradeoff.yaml
+    validate(config, "workflow/schemas/tradeoff.schema.yaml")
 
+    include: "workflow/rules/tradeoff.smk"
 
-include: "workflow/rules/common.smk"
-include: "workflow/rules/simulate.smk"
-include: "workflow/rules/reduce.smk"
-include: "workflow/rules/figures.smk"
-include: "workflow/rules/cg.smk"
-include: "workflow/rules/figures_cg.smk"
+else:
+    validate(config, "workflow/schemas/config.schema.yaml")
 
+    include: "workflow/rules/common.smk"
+    include: "workflow/rules/simulate.smk"
+    include: "workflow/rules/reduce.smk"
+    include: "workflow/rules/figures.smk"
+    include: "workflow/rules/cg.smk"
+    include: "workflow/rules/figures_cg.smk"
 
-rule all:
-    input:
-        f"{ROOT}/tables/flowrate.nc",
-        f"{ROOT}/tables/fits.nc",
-        FIGURES,
-        [f"{ROOT}/tables/kinetic_pressure.nc"] if CG_RUNS else [],
-        CG_FIGURES,
+    rule all:
+        input:
+            f"{ROOT}/tables/flowrate.nc",
+            f"{ROOT}/tables/fits.nc",
+            FIGURES,
+            [f"{ROOT}/tables/kinetic_pressure.nc"] if CG_RUNS else [],
+            CG_FIGURES,

@@ -59,6 +59,7 @@ class Engine:
         self.contact_output = contact_output
         self.total_mass = float(mass.sum())
         self.step_count = 0
+        self.particle_steps = 0   # sum over steps of the grains in the system (work done)
         self.rebuilds = 0
         self.dissipated_removed = 0.0
         self.removed_ids: list[int] = []
@@ -183,6 +184,7 @@ class Engine:
                 self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
                 self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"], g["quat"])
             self.step_count += done
+            self.particle_steps += done * g["pos"].shape[0]
             remaining -= done
             start_mid = bool(need)
             if need:
@@ -262,8 +264,8 @@ class Engine:
         for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
             s[k] = getattr(self, k)
         s["removed_ids"] = np.asarray(self.removed_ids, dtype=np.int64)
-        s["scalars"] = np.array([self.step_count, self.rebuilds, self.dissipated_removed],
-                                dtype=np.float64)
+        s["scalars"] = np.array([self.step_count, self.rebuilds, self.dissipated_removed,
+                                 self.particle_steps], dtype=np.float64)
         return s
 
     def restore(self, s: dict[str, np.ndarray]) -> None:
@@ -273,5 +275,6 @@ class Engine:
         for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
             setattr(self, k, np.array(s[k]))
         self.removed_ids = [int(i) for i in s["removed_ids"]]
-        step, rebuilds, diss = s["scalars"]
+        step, rebuilds, diss, work = s["scalars"]
         self.step_count, self.rebuilds, self.dissipated_removed = int(step), int(rebuilds), float(diss)
+        self.particle_steps = int(work)

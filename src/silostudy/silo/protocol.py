@@ -254,6 +254,7 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     if writer is not None:
         writer.close()
     ds = _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine)
+    ds.attrs["particle_steps"] = engine.particle_steps
     write_netcdf(ds, out / "discharge.nc")
     ckpt.done()
     progress.update(engine.time, f"status {status}", force=True)

@@ -1,0 +1,156 @@
+"""Throughput versus N and threads, memory per grain, and start-up time; writes a table and a plot.
+
+    python benchmarks/scaling.py --out results/bench          # bench.nc, bench.png, summary.json
+
+Each point runs in its own process (peak RSS is per process). The scene is the standard benchmark
+bed (Y = 5e7 Pa, d = 5.8 mm, dt = 1e-5 s, closed flat bottom) with the silo radius scaled as
+N^(1/3) from 4.75 cm at N = 4000, so every bed has the same shape; beds up to --max-settled grains
+are settled by a real fill, larger ones start from the fill lattice (memory and a rough rate only).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def one_point(n: int, steps: int, settle: bool) -> list[dict]:
+    """Rates for 1 and 2 threads on one bed of n grains (filled with 2 threads)."""
+    import numba
+    import numpy as np
+
+    from silostudy.bench import bench_study
+    from silostudy.silo.config import study_from_dict
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+    from silostudy.silo.protocol import _engine, fill
+
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+    doc = bench_study(n)
+    rc = 0.0475 * (n / 4000) ** (1 / 3)
+    doc["silo"] = {"radius": rc, "height": max(0.1, 4.0 * rc)}
+    study = study_from_dict(doc)
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    if settle:
+        with tempfile.TemporaryDirectory() as tmp:
+            filled = fill(study, 1, Path(tmp) / "fill.nc", log=open(os.devnull, "w"))
+        pos, vel, omega = (filled.position.values, filled.velocity.values,
+                           filled.angular_velocity.values)
+    else:
+        pos = lattice_in_cylinder(n, study.radius, rc, study.silo_height, 1)
+        vel = omega = None
+    rows = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        e = _engine(study, pos, vel, omega, silo_walls(rc))
+        e.run(20)
+        best = math.inf
+        for _ in range(3):
+            t = time.perf_counter()
+            e.run(steps)
+            best = min(best, time.perf_counter() - t)
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        rows.append({"n": n, "threads": threads, "settled": settle,
+                     "particle_steps_per_s": e.n * steps / best, "seconds_per_step": best / steps,
+                     "peak_rss_mb": rss / 1024, "rss_before_mb": rss0 / 1024})
+        del e
+    return rows
+
+
+def startup(cache_dir: str) -> float:
+    """Seconds from a fresh interpreter to the end of the first step of a small scene."""
+    code = ("import time; t=time.perf_counter();"
+            "from silostudy.dem.engine import Engine, ContactParameters;"
+            "from silostudy.silo.geometry import silo_walls;"
+            "from silostudy.silo.geometry import lattice_in_cylinder as L;"
+            "e=Engine(L(200,2.9e-3,0.03,0.2,1),2.9e-3,2655.,ContactParameters(2.7e7,1e7,-0.03,0.5),"
+            "silo_walls(0.03),1e-5); e.run(1); print(time.perf_counter()-t)")
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--sizes", default="1000,3000,10000,30144,100000")
+    ap.add_argument("--max-settled", type=int, default=30144)
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--one", default=None, help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.one:
+        n, settle = a.one.split(",")
+        print(json.dumps(one_point(int(n), a.steps, settle == "1")))
+        return
+    import numpy as np
+    import xarray as xr
+
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    sizes = [int(s) for s in a.sizes.split(",")]
+    rows = []
+    for n in sizes:
+        settle = n <= a.max_settled
+        res = subprocess.run([sys.executable, __file__, "--one", f"{n},{int(settle)}",
+                              "--steps", str(a.steps)], capture_output=True, text=True,
+                             check=True, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+        rows.extend(json.loads(res.stdout.strip().splitlines()[-1]))
+        print(rows[-2:], flush=True)
+    with tempfile.TemporaryDirectory() as cache:
+        first = startup(cache)
+        cached = startup(cache)
+    ns = np.array(sizes)
+    def pick(k, n, t):
+        return next(r[k] for r in rows if r["n"] == n and r["threads"] == t)
+
+    table = {k: np.array([[pick(k, n, t) for t in (1, 2)] for n in sizes], dtype=float)
+             for k in ("particle_steps_per_s", "seconds_per_step", "peak_rss_mb")}
+    ds = xr.Dataset({k: (("n", "threads"), v) for k, v in table.items()},
+                    coords={"n": ns, "threads": [1, 2]})
+    ds["settled"] = ("n", np.array([n <= a.max_settled for n in sizes]))
+    settled = ns <= a.max_settled
+    slope = float(np.polyfit(np.log(ns[settled]), np.log(ds.seconds_per_step.sel(threads=1)
+                                                            .values[settled]), 1)[0])
+    big = ns.argsort()[-2:]
+    # peak RSS per process after the 1-thread run (the 2-thread engine is built after it)
+    rss = ds.peak_rss_mb.sel(threads=1).values
+    per_grain = float((rss[big[1]] - rss[big[0]]) * 1024 * 1024 / (ns[big[1]] - ns[big[0]]))
+    summary = {"cost_exponent_settled": slope, "bytes_per_grain": per_grain,
+               "startup_first_s": first, "startup_cached_s": cached,
+               "rows": rows}
+    ds.attrs.update({k: v for k, v in summary.items() if k != "rows"})
+    ds.to_netcdf(out / "bench.nc")
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    for t in (1, 2):
+        ax.plot(ns, ds.particle_steps_per_s.sel(threads=t) / 1e6, "o-", label=f"{t} thread(s)")
+    ax.set_xscale("log")
+    ax.set_xlabel("grains N")
+    ax.set_ylabel("throughput (million particle-steps / s)")
+    ax.set_title("settled bed (open symbols: unsettled lattice)")
+    ax.plot(ns[~settled], ds.particle_steps_per_s.sel(threads=1).values[~settled] / 1e6, "wo",
+            mec="C0")
+    ax.legend()
+    bx.loglog(ns, ds.seconds_per_step.sel(threads=1) * 1e3, "o-", label="1 thread")
+    bx.loglog(ns, ds.seconds_per_step.sel(threads=1).values[0] * 1e3 * ns / ns[0], "k--", lw=0.8,
+              label="linear in N")
+    bx.set_xlabel("grains N")
+    bx.set_ylabel("wall time per step (ms)")
+    bx.set_title(f"cost ~ N^{slope:.2f} (settled beds)")
+    bx.legend()
+    fig.savefig(out / "bench.png", dpi=130)
+    print(json.dumps({k: v for k, v in summary.items() if k != "rows"}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
