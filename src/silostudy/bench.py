@@ -18,8 +18,9 @@ from pathlib import Path
 import numpy as np
 
 #: particle-steps/s per core used for cost estimates when no measurement is at hand: the serial
-#: figure of `silostudy bench` on the settled scene, measured on the 2-core development machine
-REFERENCE_RATE = 3.0e6
+#: figure of the discharge benchmark (7.1e6; settled bed 7.5e6), measured on the 2-core development
+#: machine on 2026-12-13
+REFERENCE_RATE = 7.0e6
 #: where `make bench` saves its result (`--save`) and `silostudy check` looks for it
 LAST_RESULT = Path("results") / "bench" / "last.json"
 
