@@ -48,8 +48,12 @@ def _cmd_check(a) -> None:
 def _cmd_stability(a) -> None:
     from .io import write_netcdf
     from .stability import stability_map
+    from pathlib import Path
+
+    from .plots.stability import stability_figure
     ds = stability_map()
     write_netcdf(ds, a.out)
+    stability_figure(ds, Path(a.out).with_suffix(".png"))
     print(ds[["limit", "accurate_limit"]].to_dataframe().to_string())
 
 
@@ -84,7 +88,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("config")
     c.set_defaults(func=_cmd_check)
 
-    s = sub.add_parser("stability", help="measure the largest stable dt / t_collision per e")
+    s = sub.add_parser("stability", help="measure the largest stable dt / t_collision per e "
+                       "(writes the map as netCDF and a PNG/PDF figure next to it)")
     s.add_argument("--out", required=True)
     s.set_defaults(func=_cmd_stability)
 

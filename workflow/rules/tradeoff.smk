@@ -40,6 +40,21 @@ rule tradeoff:
     input:
         f"{TROOT}/tradeoff.nc",
         f"{TROOT}/tradeoff.png",
+        f"{TROOT}/stability.nc",
+
+
+rule stability:
+    """The measured stability map of the time integration (silostudy.stability)."""
+    output:
+        table=f"{TROOT}/stability.nc",
+        figure=report(f"{TROOT}/stability.png", caption="../report/stability.rst",
+                      category="Speed and accuracy"),
+    log:
+        f"{TROOT}/logs/stability.log",
+    benchmark:
+        f"{TROOT}/benchmarks/stability.tsv"
+    shell:
+        "{SILOSTUDY} stability --out {output.table} > {log} 2>&1"
 
 
 rule tradeoff_config:
