@@ -21,8 +21,11 @@ cases:                       # [D (m), f (Hz)]: a small orifice and a large one
   - [0.017, 0.3]
   - [0.030, 0.3]
 levers:
-  # Y in Pa with dt scaled to keep dt / t_collision = 0.04 (the base ratio)
-  youngs_modulus: {rungs: [1.0e+9, 1.0e+8, 1.0e+7, 1.0e+6], reference: 1.0e+9}
+  # Y in Pa with dt scaled to keep the base dt / t_collision (0.039); from the paper's stiffness
+  # down by factors of 10. Y = 1e6 trips the 5% overlap guard already in the fill (5.6% of d at
+  # t = 0.065 s), and 3e6 is at that edge, so the ladder ends at the default study's 1e7.
+  # 5.46e9 Pa with nu = 0.3 is the paper's equivalent modulus Y* = Y / (2 (1 - nu^2)) = 3 GPa.
+  youngs_modulus: {rungs: [5.46e+9, 5.46e+8, 5.46e+7, 1.0e+7], reference: 5.46e+9}
   # dt / t_collision at the base Y
   dt_fraction: {rungs: [0.01, 0.02, 0.04, 0.1, 0.2, 0.3], reference: 0.01}
   # Rc / d with N scaled to keep the bed's aspect ratio

@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from .material import hertz_collision_time
+from .scene import material_from
 from .silo.config import study_from_dict
 
 
@@ -31,8 +32,9 @@ def rung_doc(base: dict, lever: str, value: float) -> dict:
     ratio = study.time_step / study.collision_time()
     if lever == "youngs_modulus":
         doc["material"]["youngs_modulus"] = float(value)
-        s = study_from_dict(copy.deepcopy(doc))
-        doc["time_step"] = float(ratio * hertz_collision_time(s.material, s.radius, s.impact_speed()))
+        stiff = material_from(doc["material"])
+        doc["time_step"] = float(ratio * hertz_collision_time(stiff, study.radius,
+                                                              study.impact_speed()))
     elif lever == "dt_fraction":
         doc["time_step"] = float(value * study.collision_time())
     elif lever == "size":
