@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernel import gaussian_norm
-from .rings import GL_T, GL_W, contact_stress, density_momentum, kinetic_stress
+from .rings import GL_T, GL_W, contact_stress, grain_sums
 
 #: components of the 9-vector tensors, in storage order
 TENSOR = ("rr", "rt", "rz", "tr", "tt", "tz", "zr", "zt", "zz")
@@ -66,11 +66,11 @@ class AxisymmetricCG:
         pos = np.ascontiguousarray(pos, dtype=np.float64)
         vel = np.ascontiguousarray(vel, dtype=np.float64)
         mass = np.ascontiguousarray(np.broadcast_to(mass, (len(pos),)), dtype=np.float64)
-        density_momentum(pos, vel, mass, *args, rho, mom)
+        sk = np.zeros((nr, nz, 9))
+        grain_sums(pos, vel, mass, *args, False, mom, rho, mom, sk)
         with np.errstate(invalid="ignore", divide="ignore"):
             V = np.where(rho[..., None] > 0, mom / rho[..., None], 0.0)
-        sk = np.zeros((nr, nz, 9))
-        kinetic_stress(pos, vel, mass, *args, V, sk)
+        grain_sums(pos, vel, mass, *args, True, V, rho, mom, sk)
         f = {"density": rho, "momentum": mom, "velocity": V, "kinetic_stress": sk}
         if contacts is not None:
             start, end, force = (np.ascontiguousarray(a, dtype=np.float64) for a in contacts)

@@ -47,45 +47,13 @@ def _range(nodes, lo, hi):
 
 
 @kernel()
-def density_momentum(pos, vel, mass, r_nodes, z_nodes, width, cutoff, norm, gl_t, gl_w, rho, mom):
-    """Add sum m phi (kg/m^3) to rho[r, z] and sum m v phi (kg m^-2 s^-1) to mom[r, z, (r, t, z)]."""
-    c2 = cutoff * cutoff
-    inv2w2 = 0.5 / (width * width)
-    for i in range(pos.shape[0]):
-        x = pos[i, 0]
-        y = pos[i, 1]
-        z = pos[i, 2]
-        if not math.isfinite(x):
-            continue
-        ri = math.hypot(x, y)
-        ti = math.atan2(y, x)
-        k0, k1 = _range(r_nodes, ri - cutoff, ri + cutoff)
-        l0, l1 = _range(z_nodes, z - cutoff, z + cutoff)
-        m = mass[i]
-        for k in range(k0, k1):
-            rk = r_nodes[k]
-            for l in range(l0, l1):
-                dz = z_nodes[l] - z
-                base = (rk - ri) ** 2 + dz * dz
-                if base >= c2:
-                    continue
-                half = _arc(rk, ri, base, c2)
-                for q in range(gl_t.shape[0]):
-                    delta = half * gl_t[q]
-                    d2 = base + 2.0 * rk * ri * (1.0 - math.cos(delta))
-                    wgt = phi(d2, inv2w2, c2, norm) * half * gl_w[q] / (2.0 * math.pi)
-                    th = ti + delta
-                    ct = math.cos(th)
-                    st = math.sin(th)
-                    rho[k, l] += m * wgt
-                    mom[k, l, 0] += m * wgt * (vel[i, 0] * ct + vel[i, 1] * st)
-                    mom[k, l, 1] += m * wgt * (-vel[i, 0] * st + vel[i, 1] * ct)
-                    mom[k, l, 2] += m * wgt * vel[i, 2]
+def grain_sums(pos, vel, mass, r_nodes, z_nodes, width, cutoff, norm, gl_t, gl_w, kinetic, V,
+               rho, mom, sk):
+    """One pass over the grains, each visiting the ring nodes and arcs inside its cutoff.
 
-
-@kernel()
-def kinetic_stress(pos, vel, mass, r_nodes, z_nodes, width, cutoff, norm, gl_t, gl_w, V, sk):
-    """Add -sum m v' v' phi (Pa) to sk[r, z, 9], with v' = v - V(r, z) (V in (r, t, z))."""
+    kinetic=False: add sum m phi (kg/m^3) to rho[r, z] and sum m v phi to mom[r, z, (r, t, z)].
+    kinetic=True: add -sum m v' v' phi (Pa) to sk[r, z, 9], v' = v - V(r, z) (V in (r, t, z)).
+    """
     c2 = cutoff * cutoff
     inv2w2 = 0.5 / (width * width)
     for i in range(pos.shape[0]):
@@ -114,9 +82,18 @@ def kinetic_stress(pos, vel, mass, r_nodes, z_nodes, width, cutoff, norm, gl_t, 
                     th = ti + delta
                     ct = math.cos(th)
                     st = math.sin(th)
-                    a0 = vel[i, 0] * ct + vel[i, 1] * st - V[k, l, 0]
-                    a1 = -vel[i, 0] * st + vel[i, 1] * ct - V[k, l, 1]
-                    a2 = vel[i, 2] - V[k, l, 2]
+                    a0 = vel[i, 0] * ct + vel[i, 1] * st
+                    a1 = -vel[i, 0] * st + vel[i, 1] * ct
+                    a2 = vel[i, 2]
+                    if not kinetic:
+                        rho[k, l] += wgt
+                        mom[k, l, 0] += wgt * a0
+                        mom[k, l, 1] += wgt * a1
+                        mom[k, l, 2] += wgt * a2
+                        continue
+                    a0 -= V[k, l, 0]
+                    a1 -= V[k, l, 1]
+                    a2 -= V[k, l, 2]
                     sk[k, l, 0] -= wgt * a0 * a0
                     sk[k, l, 1] -= wgt * a0 * a1
                     sk[k, l, 2] -= wgt * a0 * a2
