@@ -13,11 +13,14 @@ LABELS = {"youngs_modulus": "Young's modulus Y (Pa), dt scaled",
 
 def error_vs_cost(table: xr.Dataset, path):
     levers = list(dict.fromkeys(table.lever.values.tolist()))
-    fig, axes = plt.subplots(1, len(levers), figsize=(4.2 * len(levers), 3.8), squeeze=False)
+    ncol = 2 if len(levers) > 1 else 1
+    nrow = -(-len(levers) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.0 * ncol, 4.2 * nrow), squeeze=False)
     markers = ["o", "s", "^", "v"]
-    for ax, lever in zip(axes[0], levers):
+    for ax, lever in zip(axes.ravel(), levers):
         sel = table.where(table.lever == lever, drop=True)
-        cost = sel.wall_time if lever != "cg_width" else sel.particle_steps
+        # a width changes no simulation: plot its errors against the width itself
+        cost = sel.wall_time if lever != "cg_width" else sel.value.broadcast_like(sel.wall_time)
         for k, case in enumerate(sel.case.values):
             c = sel.sel(case=case)
             x = cost.sel(case=case).values
@@ -35,9 +38,11 @@ def error_vs_cost(table: xr.Dataset, path):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("cost: wall time of the discharge (s)" if lever != "cg_width"
-                      else "particle-steps (same simulation)")
+                      else "width / grain radius (one simulation; fields only)")
         ax.set_ylabel("|relative error| vs the reference rung")
         ax.set_title(LABELS.get(lever, lever), fontsize=9)
-    axes[0][0].legend(fontsize=6, ncol=1)
+    for ax in axes.ravel()[len(levers):]:
+        ax.set_axis_off()
+    axes[0][0].legend(fontsize=6, ncol=2)
     fig.suptitle("Speed-accuracy trade: error versus cost per lever (95% CI on Q)")
     return save(fig, path)
