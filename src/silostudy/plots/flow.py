@@ -14,25 +14,33 @@ def _nearest(values, targets):
 
 
 def fig2_discharged_mass(runs: list[xr.Dataset], path, max_curves: int = 12) -> list:
-    """Fig. 2: M(t) for several D and f."""
-    fig, ax = plt.subplots(figsize=(6, 4))
+    """Fig. 2: M(t) for several D and f; the right panel zooms on the smaller orifices."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     runs = sorted(runs, key=lambda r: (r.attrs["orifice_diameter"], r.attrs["rotation_frequency"]))
     if len(runs) > max_curves:
         runs = [runs[i] for i in np.linspace(0, len(runs) - 1, max_curves).astype(int)]
     d = float(runs[0].attrs["grain_diameter"]) if runs else 1.0
     cmap = plt.get_cmap("viridis")
     diameters = sorted({r.attrs["orifice_diameter"] for r in runs})
+    small = diameters[: max(1, len(diameters) // 2)]
     styles = ["-", "--", ":", "-."]
     freqs = sorted({r.attrs["rotation_frequency"] for r in runs})
     for r in runs:
         D, f = r.attrs["orifice_diameter"], r.attrs["rotation_frequency"]
         c = cmap(diameters.index(D) / max(len(diameters) - 1, 1))
-        ax.plot(r.time, r.discharged_mass, color=c, ls=styles[freqs.index(f) % 4],
-                label=f"D = {D * 1e3:.1f} mm ({D / d:.1f} d), f = {f:g} Hz")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("discharged mass M (kg)")
-    ax.set_title("Fig. 2: discharged mass versus time")
-    ax.legend(ncol=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        style = dict(color=c, ls=styles[freqs.index(f) % 4],
+                     label=f"D = {D * 1e3:.1f} mm ({D / d:.1f} d), f = {f:g} Hz")
+        axes[0].plot(r.time, r.discharged_mass, **style)
+        if D in small:
+            axes[1].plot(r.time, r.discharged_mass * 1e3, **style)
+    axes[0].set_ylabel("discharged mass M (kg)")
+    axes[1].set_ylabel("discharged mass M (g)")
+    axes[1].set_title("the smaller orifices", fontsize=9)
+    for ax in axes:
+        ax.set_xlabel("time t (s)")
+    axes[0].set_title(f"{len(runs)} runs", fontsize=9)
+    fig.suptitle("Fig. 2: discharged mass versus time")
+    axes[0].legend(fontsize=6, loc="upper left")
     return save(fig, path)
 
 
