@@ -57,6 +57,12 @@ def _cmd_stability(a) -> None:
     print(ds[["limit", "accurate_limit"]].to_dataframe().to_string())
 
 
+def _cmd_export_vtk(a) -> None:
+    from .export import export_vtk
+    frames = export_vtk(a.snapshots, a.out)
+    print(f"{len(frames)} frames written to {a.out} (open snapshots.pvd in ParaView)")
+
+
 def _cmd_bench(a) -> None:
     from .bench import main as bench_main
     bench_main(a)
@@ -92,6 +98,11 @@ def build_parser() -> argparse.ArgumentParser:
                        "(writes the map as netCDF and a PNG/PDF figure next to it)")
     s.add_argument("--out", required=True)
     s.set_defaults(func=_cmd_stability)
+
+    v = sub.add_parser("export-vtk", help="snapshots.nc -> one VTU per frame, walls.vtu, a .pvd")
+    v.add_argument("snapshots")
+    v.add_argument("--out", required=True)
+    v.set_defaults(func=_cmd_export_vtk)
 
     b = sub.add_parser("bench", help="particle-steps per second on the standard benchmark scene")
     b.add_argument("--particles", type=int, default=4000)

@@ -1,0 +1,70 @@
+"""`silostudy export-vtk`: snapshots as VTK files for ParaView or OVITO (via meshio).
+
+One VTU file of points per snapshot (grain centres; point data radius, velocity, angular velocity,
+grain id; removed grains are left out), the walls as one surface (`walls.vtu`: the bottom plate
+with its orifice and the lateral cylinder), and a ParaView `.pvd` collection listing the frames
+with their times. Open `snapshots.pvd` in ParaView and use a Glyph filter (sphere, scale by
+radius) to see the grains.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import meshio
+import numpy as np
+import xarray as xr
+
+from .validate import ConfigError
+
+
+def silo_surface(radius: float, height: float, orifice_diameter: float, n: int = 72) -> meshio.Mesh:
+    """Triangles of the bottom annulus (z = 0, hole of the orifice) and the lateral cylinder."""
+    t = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
+    ring = lambda r, z: np.c_[r * np.cos(t), r * np.sin(t), np.full(n, z)]
+    inner = max(0.5 * orifice_diameter, 1e-9)
+    pts = np.concatenate([ring(inner, 0.0), ring(radius, 0.0), ring(radius, height)])
+    tri = []
+    for k in range(n):
+        a, b = k, (k + 1) % n
+        tri += [[a, b, n + a], [b, n + b, n + a]]                  # bottom annulus
+        tri += [[n + a, n + b, 2 * n + a], [n + b, 2 * n + b, 2 * n + a]]   # lateral wall
+    return meshio.Mesh(pts, [("triangle", np.array(tri))])
+
+
+def export_vtk(snapshots: str | Path, out: str | Path) -> list[Path]:
+    """Write the VTU frames, walls.vtu and snapshots.pvd into `out`; returns the frame files."""
+    path = Path(snapshots)
+    if not path.is_file():
+        raise ConfigError(f"no such snapshot file: {path}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ds = xr.open_dataset(path)
+    radius = float(ds.attrs.get("grain_radius", np.nan))
+    frames = []
+    for k in range(ds.sizes["time"]):
+        f = ds.isel(time=k)
+        pos = f.position.values
+        keep = np.isfinite(pos[:, 0])
+        ids = np.nonzero(keep)[0]
+        data = {"radius": np.full(len(ids), radius), "grain_id": ids.astype(np.int64)}
+        for name in ("velocity", "angular_velocity"):
+            if name in f:
+                data[name] = f[name].values[keep]
+        mesh = meshio.Mesh(pos[keep], [("vertex", np.arange(len(ids)).reshape(-1, 1))],
+                           point_data=data)
+        target = out / f"frame_{k:05d}.vtu"
+        meshio.write(target, mesh)
+        frames.append(target)
+    if "silo_radius" in ds.attrs:
+        meshio.write(out / "walls.vtu", silo_surface(float(ds.attrs["silo_radius"]),
+                                                     float(ds.attrs["silo_height"]),
+                                                     float(ds.attrs.get("orifice_diameter", 0.0))))
+    root = ET.Element("VTKFile", type="Collection", version="0.1")
+    coll = ET.SubElement(root, "Collection")
+    for t, frame in zip(ds.time.values, frames):
+        ET.SubElement(coll, "DataSet", timestep=f"{float(t):.9g}", part="0", file=frame.name)
+    ET.ElementTree(root).write(out / "snapshots.pvd", xml_declaration=True)
+    ds.close()
+    return frames
