@@ -15,12 +15,11 @@ import re
 import shutil
 import subprocess
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
-from silostudy.bench import bench_study
+from silostudy.bench import bench_study, best_rate
 from silostudy.silo.config import study_from_dict
 from silostudy.silo.geometry import silo_walls
 from silostudy.silo.protocol import _engine, fill
@@ -55,12 +54,7 @@ def silostudy_rate(study, filled, steps: int, threads: int) -> float:
     e = _engine(study, filled.position.values, filled.velocity.values,
                 filled.angular_velocity.values, silo_walls(study.silo_radius))
     e.run(200)
-    best = np.inf
-    for _ in range(3):
-        t = time.perf_counter()
-        e.run(steps)
-        best = min(best, time.perf_counter() - t)
-    return e.n * steps / best
+    return best_rate(e, steps)
 
 
 def main() -> None:

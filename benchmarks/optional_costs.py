@@ -15,7 +15,6 @@ import json
 import math
 import os
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +23,7 @@ import numpy as np
 def main() -> None:
     import numba
 
-    from silostudy.bench import bench_study
+    from silostudy.bench import bench_study, best_rate
     from silostudy.io import SnapshotWriter
     from silostudy.runner import SNAPSHOT_FIELDS, snapshot_values
     from silostudy.silo.config import study_from_dict
@@ -47,18 +46,9 @@ def main() -> None:
         return e
 
     def timed(e, per_chunk=None, chunk=100):
+        """ns per grain-step, best of 3."""
         e.run(20)
-        best = math.inf
-        for _ in range(3):
-            t = time.perf_counter()
-            done = 0
-            while done < a.steps:
-                e.run(chunk)
-                done += chunk
-                if per_chunk:
-                    per_chunk(e)
-            best = min(best, time.perf_counter() - t)
-        return best / a.steps / e.n * 1e9   # ns per grain-step
+        return 1e9 / best_rate(e, a.steps, between=per_chunk, chunk=chunk)
 
     results = {}
     results["baseline"] = timed(build())

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import resource
 import subprocess
@@ -24,9 +23,8 @@ from pathlib import Path
 def one_point(n: int, steps: int, settle: bool) -> list[dict]:
     """Rates for 1 and 2 threads on one bed of n grains (filled with 2 threads)."""
     import numba
-    import numpy as np
 
-    from silostudy.bench import bench_study
+    from silostudy.bench import bench_study, best_rate
     from silostudy.silo.config import study_from_dict
     from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
     from silostudy.silo.protocol import _engine, fill
@@ -50,14 +48,10 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
         numba.set_num_threads(threads)
         e = _engine(study, pos, vel, omega, silo_walls(rc))
         e.run(20)
-        best = math.inf
-        for _ in range(3):
-            t = time.perf_counter()
-            e.run(steps)
-            best = min(best, time.perf_counter() - t)
+        rate = best_rate(e, steps)
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         rows.append({"n": n, "threads": threads, "settled": settle,
-                     "particle_steps_per_s": e.n * steps / best, "seconds_per_step": best / steps,
+                     "particle_steps_per_s": rate, "seconds_per_step": e.n / rate,
                      "peak_rss_mb": rss / 1024, "rss_before_mb": rss0 / 1024})
         del e
     return rows

@@ -15,8 +15,7 @@ def material(e=0.9, mu=0.5, youngs=5e7, nu=0.3, shear=None):
 
 
 def contact(m: Material) -> ContactParameters:
-    return ContactParameters(m.effective_youngs_modulus, m.effective_shear_modulus,
-                             m.damping_beta, m.friction)
+    return ContactParameters.of(m)
 
 
 def floor(omega=0.0, r_in=0.0):

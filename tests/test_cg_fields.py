@@ -1,7 +1,6 @@
 """Axisymmetric coarse-grained fields against exact properties (mass, packing, rigid motions,
 static momentum balance)."""
 import math
-import os
 
 import numpy as np
 import pytest

@@ -3,7 +3,6 @@ import os
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from silostudy.cg.axisymmetric import AxisymmetricCG, Grid
 from silostudy.silo.config import study_from_dict

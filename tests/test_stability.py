@@ -1,13 +1,9 @@
 """Numerical stability at the extremes: the measured dt limits, and short real runs that must
 stay physically sane (energy bounded, overlaps below 1% of d, no NaN, mass conserved)."""
-import copy
-import math
-import os
-
 import numpy as np
 import pytest
 
-from conftest import RADIUS, engine, floor, material
+from conftest import RADIUS, engine, material
 from silostudy.material import hertz_collision_time
 from silostudy.scene import STABILITY_TABLE, dt_limits, scene_from_dict
 from silostudy.stability import RATIOS, collision_probe, column_probe

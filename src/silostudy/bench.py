@@ -15,7 +15,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 #: particle-steps/s per core used for cost estimates when no measurement is at hand: the serial
 #: figure of the discharge benchmark (7.1e6; settled bed 7.5e6), measured on the 2-core development
@@ -56,6 +55,24 @@ def measured_rate():
     return None, None
 
 
+def best_rate(engine, steps: int, repeats: int = 3, between=None, chunk: int | None = None) -> float:
+    """Best particle-steps per second of `repeats` runs of `steps` steps (warm engine).
+
+    `between(engine)` is called every `chunk` steps (output work to include in the timing).
+    """
+    chunk = chunk or steps
+    best = math.inf
+    for _ in range(repeats):
+        work = engine.particle_steps
+        t = time.perf_counter()
+        for _ in range(0, steps, chunk):
+            engine.run(chunk)
+            if between is not None:
+                between(engine)
+        best = min(best, (time.perf_counter() - t) / (engine.particle_steps - work))
+    return 1.0 / best
+
+
 def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
     """Set up the benchmark scene, time `steps` steps, return the figures."""
     import numba
@@ -79,29 +96,12 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
                      filled.angular_velocity.values, walls, sink_z=sink)
     engine.run(10)  # compiled already by the fill; warm caches
     grains_before = engine.n
-    rebuilds0 = engine.rebuilds
-    rebuild_time = 0.0
-    original = engine._rebuild
-
-    def timed_rebuild():
-        nonlocal rebuild_time
-        t = time.perf_counter()
-        original()
-        rebuild_time += time.perf_counter() - t
-
-    engine._rebuild = timed_rebuild
-    grain_steps = 0
+    rebuilds0, rebuild_time0, work0 = engine.rebuilds, engine.rebuild_seconds, engine.particle_steps
     t1 = time.perf_counter()
-    chunk = max(1, steps // 20)
-    done = 0
-    while done < steps:
-        k = min(chunk, steps - done)
-        n_now = engine.n
-        engine.run(k)
-        grain_steps += k * 0.5 * (n_now + engine.n)
-        done += k
+    engine.run(steps)
     elapsed = time.perf_counter() - t1
-    engine._rebuild = original
+    grain_steps = engine.particle_steps - work0
+    rebuild_time = engine.rebuild_seconds - rebuild_time0
     # breakdown: the force kernel alone, with and without walls, on the final state
     reps = 20
     t2 = time.perf_counter()
@@ -115,14 +115,13 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
         engine._forces()
     pairs = (time.perf_counter() - t3) / reps * steps
     engine.wall_kind = saved_kind
-    contacts = int(np.count_nonzero(engine.pair_half >= 0.0))
     rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
         "scene": scene, "particles": n, "grains_at_end": engine.n, "steps": steps,
         "threads": threads, "threading_layer": numba.threading_layer(),
         "particle_steps_per_s": grain_steps / elapsed, "steps_per_s": steps / elapsed,
         "wall_time_s": elapsed, "setup_time_s": setup,
-        "contacts_per_grain": 2.0 * contacts / max(engine.n, 1),
+        "contacts_per_grain": engine.contacts_per_grain(),
         "neighbour_pairs_per_grain": len(engine.partner) / max(engine.n, 1),
         "neighbour_rebuilds": engine.rebuilds - rebuilds0,
         "peak_rss_mb": rss_kb / 1024.0,

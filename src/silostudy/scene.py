@@ -66,9 +66,7 @@ class Scene:
 
     @property
     def contact(self) -> ContactParameters:
-        m = self.material
-        return ContactParameters(m.effective_youngs_modulus, m.effective_shear_modulus,
-                                 m.damping_beta, m.friction)
+        return ContactParameters.of(self.material)
 
     def collision_speed(self) -> float:
         """Impact speed (m/s) for the time-step check: given, or the fastest of the initial

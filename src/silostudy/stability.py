@@ -32,8 +32,7 @@ RESTITUTIONS = (0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0)
 
 
 def _contact(m: Material) -> ContactParameters:
-    return ContactParameters(m.effective_youngs_modulus, m.effective_shear_modulus,
-                             m.damping_beta, m.friction)
+    return ContactParameters.of(m)
 
 
 def collision_probe(e: float, ratio: float, youngs: float = 5e7) -> tuple[float, float]:

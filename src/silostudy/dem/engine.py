@@ -8,6 +8,7 @@ the grain's original index, so outputs are always reported in the original order
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numba
@@ -33,6 +34,12 @@ class ContactParameters:
     g_eff: float
     beta: float
     mu: float
+
+    @classmethod
+    def of(cls, material) -> "ContactParameters":
+        """From a silostudy.material.Material (grain-grain and grain-wall alike)."""
+        return cls(material.effective_youngs_modulus, material.effective_shear_modulus,
+                   material.damping_beta, material.friction)
 
 
 class Engine:
@@ -61,6 +68,7 @@ class Engine:
         self.step_count = 0
         self.particle_steps = 0   # sum over steps of the grains in the system (work done)
         self.rebuilds = 0
+        self.rebuild_seconds = 0.0   # wall time spent in neighbour-list rebuilds (not state)
         self.dissipated_removed = 0.0
         self.removed_ids: list[int] = []
         g = {}
@@ -120,6 +128,7 @@ class Engine:
 
     # ---------------------------------------------------------------- kernels
     def _rebuild(self) -> None:
+        started = time.perf_counter()
         g = self.g
         keep = None
         if self.sink_z is not None:
@@ -145,6 +154,7 @@ class Engine:
         self.pair_half = np.full(npair, -1.0)
         self.pos_build = g["pos"].copy()
         self.rebuilds += 1
+        self.rebuild_seconds += time.perf_counter() - started
 
     def _accumulators(self) -> np.ndarray:
         """One (n, 6) force/torque accumulator per thread's block of rows (reused between calls)."""
@@ -214,6 +224,14 @@ class Engine:
         diss = float(g["dissipated"].sum()) + self.dissipated_removed
         return {"kinetic_translational": kin, "kinetic_rotational": rot, "elastic": el,
                 "potential": pot, "dissipated": diss}
+
+    def contacts_per_grain(self) -> float:
+        """Grain-grain contacts per grain now (each contact counted for both grains)."""
+        g = self.g
+        rows = np.repeat(np.arange(self.n), np.diff(self.row_start))
+        d = g["pos"][rows] - g["pos"][self.partner]
+        touching = np.einsum("ij,ij->i", d, d) < (g["radius"][rows] + g["radius"][self.partner]) ** 2
+        return 2.0 * float(touching.sum()) / max(self.n, 1)
 
     def max_overlap(self) -> float:
         """Largest grain-grain or grain-wall overlap (m) at the current positions."""

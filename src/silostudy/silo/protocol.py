@@ -16,14 +16,14 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
-from ..dem.engine import Engine
+from ..dem.engine import ContactParameters, Engine
 from ..dem.watchdog import SimulationError, diagnose
 from ..io import SnapshotWriter, load_checkpoint, save_checkpoint, write_netcdf
 from ..progress import Progress
 from ..scene import check_time_step
 from ..validate import ConfigError
 from .config import G, Study, load_study
-from .geometry import BOTTOM, lattice_in_cylinder, silo_walls
+from .geometry import lattice_in_cylinder, silo_walls
 from .record import CLOGGED, EMPTIED, FINISHED, FLOWING, DischargeRecorder
 
 
@@ -63,9 +63,7 @@ def _set_threads(study: Study) -> None:
 def _engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
             contact_output=False) -> Engine:
     m = study.material
-    from ..dem.engine import ContactParameters
-    contact = ContactParameters(m.effective_youngs_modulus, m.effective_shear_modulus,
-                                m.damping_beta, m.friction)
+    contact = ContactParameters.of(m)
     return Engine(pos, study.radius, m.density, contact, walls or silo_walls(study.silo_radius),
                   study.time_step, (0.0, 0.0, -G), vel, omega, skin=study.skin, sink_z=sink_z,
                   contact_output=contact_output)
