@@ -71,6 +71,37 @@ def startup(cache_dir: str) -> float:
     return time.perf_counter() - t0
 
 
+def plot(ds, path) -> None:
+    """Throughput and cost per step versus N; unsettled beds as separate open symbols."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ns = ds.n.values
+    settled = ds.settled.values.astype(bool)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    for k, t in enumerate((1, 2)):
+        rate = ds.particle_steps_per_s.sel(threads=t).values / 1e6
+        ax.plot(ns[settled], rate[settled], "o-", color=f"C{k}", label=f"{t} thread(s), settled bed")
+        ax.plot(ns[~settled], rate[~settled], "o", mfc="w", color=f"C{k}",
+                label=f"{t} thread(s), unsettled lattice (few contacts)")
+    ax.set_xscale("log")
+    ax.set_xlabel("grains N")
+    ax.set_ylabel("throughput (million particle-steps / s)")
+    ax.set_title("standard benchmark bed, silo radius ~ N^(1/3)")
+    ax.legend(fontsize=7)
+    cost = ds.seconds_per_step.sel(threads=1).values * 1e3
+    bx.loglog(ns[settled], cost[settled], "o-", label="1 thread, settled bed")
+    bx.loglog(ns[~settled], cost[~settled], "o", mfc="w", color="C0", label="unsettled lattice")
+    bx.loglog(ns, cost[0] * ns / ns[0], "k--", lw=0.8, label="linear in N")
+    bx.set_xlabel("grains N")
+    bx.set_ylabel("wall time per step (ms)")
+    bx.set_title(f"cost ~ N^{ds.attrs['cost_exponent_settled']:.2f} (settled beds)")
+    bx.legend(fontsize=7)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="results/bench")
@@ -122,27 +153,7 @@ def main() -> None:
     ds.attrs.update({k: v for k, v in summary.items() if k != "rows"})
     ds.to_netcdf(out / "bench.nc")
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
-    for t in (1, 2):
-        ax.plot(ns, ds.particle_steps_per_s.sel(threads=t) / 1e6, "o-", label=f"{t} thread(s)")
-    ax.set_xscale("log")
-    ax.set_xlabel("grains N")
-    ax.set_ylabel("throughput (million particle-steps / s)")
-    ax.set_title("settled bed (open symbols: unsettled lattice)")
-    ax.plot(ns[~settled], ds.particle_steps_per_s.sel(threads=1).values[~settled] / 1e6, "wo",
-            mec="C0")
-    ax.legend()
-    bx.loglog(ns, ds.seconds_per_step.sel(threads=1) * 1e3, "o-", label="1 thread")
-    bx.loglog(ns, ds.seconds_per_step.sel(threads=1).values[0] * 1e3 * ns / ns[0], "k--", lw=0.8,
-              label="linear in N")
-    bx.set_xlabel("grains N")
-    bx.set_ylabel("wall time per step (ms)")
-    bx.set_title(f"cost ~ N^{slope:.2f} (settled beds)")
-    bx.legend()
-    fig.savefig(out / "bench.png", dpi=130)
+    plot(ds, out / "bench.png")
     print(json.dumps({k: v for k, v in summary.items() if k != "rows"}, indent=1))
 
 
