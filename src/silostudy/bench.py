@@ -24,8 +24,8 @@ REFERENCE_RATE = 7.0e6
 LAST_RESULT = Path("results") / "bench" / "last.json"
 
 
-def bench_study(n: int) -> dict:
-    """The study config of the benchmark scene for N grains."""
+def bench_study(n: int, skin: float = 0.25) -> dict:
+    """The study config of the benchmark scene for N grains (neighbour skin in grain diameters)."""
     rc = 0.0475
     d = 5.8e-3
     # tall enough for the lattice the grains rain from (cubic lattice, ~0.38 packing)
@@ -37,7 +37,7 @@ def bench_study(n: int) -> dict:
         "grains": {"diameter": d, "count": n},
         "silo": {"radius": rc, "height": height},
         "time_step": 1e-5,
-        "neighbour_skin": 0.25 * d,
+        "neighbour_skin": skin * d,
         "fill": {"seeds": [1], "min_time": 0.15, "max_time": 3.0},
         "discharge": {"duration": 1.0},
         "sweep": {"diameters": [0.03], "frequencies": [1.0]},
@@ -73,7 +73,7 @@ def best_rate(engine, steps: int, repeats: int = 3, between=None, chunk: int | N
     return 1.0 / best
 
 
-def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
+def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: float = 0.25) -> dict:
     """Set up the benchmark scene, time `steps` steps, return the figures."""
     import numba
 
@@ -82,7 +82,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
     from .silo.protocol import _engine, fill
 
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    study = study_from_dict(bench_study(n))
+    study = study_from_dict(bench_study(n, skin))
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         filled = fill(study, 1, Path(tmp) / "fill.nc", log=open(os.devnull, "w"))
@@ -117,7 +117,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
     engine.wall_kind = saved_kind
     rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
-        "scene": scene, "particles": n, "grains_at_end": engine.n, "steps": steps,
+        "scene": scene, "particles": n, "skin_over_d": skin, "grains_at_end": engine.n, "steps": steps,
         "threads": threads, "threading_layer": numba.threading_layer(),
         "particle_steps_per_s": grain_steps / elapsed, "steps_per_s": steps / elapsed,
         "wall_time_s": elapsed, "setup_time_s": setup,
@@ -135,7 +135,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled") -> dict:
 
 
 def main(args) -> None:
-    result = run_bench(args.particles, args.steps, args.threads, args.scene)
+    result = run_bench(args.particles, args.steps, args.threads, args.scene, args.skin)
     if args.save:
         path = Path(args.save)
         path.parent.mkdir(parents=True, exist_ok=True)
