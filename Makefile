@@ -1,6 +1,7 @@
 # The two set-up commands of README.md:
 #   make figures   -> creates .venv from environment.lock if missing, runs the default study (snakemake -j2)
-#   make test      -> creates .venv from environment.lock if missing, runs the test suite
+#   make test      -> creates .venv from environment.lock if missing, installs the Debian packages
+#                     of the system tests (SLURM, Chromium) when missing, runs the test suite
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -18,6 +19,7 @@ figures: $(BIN)/silostudy
 	$(BIN)/snakemake -j$(JOBS) --configfile config/config.yaml
 
 test: $(BIN)/silostudy
+	bash tests/system_packages.sh $(VENV)/system-packages.txt
 	$(BIN)/python -m pytest -q
 
 bench: $(BIN)/silostudy

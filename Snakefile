@@ -28,6 +28,16 @@ else:
     include: "workflow/rules/cg.smk"
     include: "workflow/rules/figures_cg.smk"
 
+    # seconds-long steps run on the submitting host, not as cluster jobs
+    localrules:
+        all,
+        study_config,
+        flowrate,
+        fits,
+        figures,
+        kinetic_pressure,
+        figures_cg,
+
     rule all:
         input:
             f"{ROOT}/tables/flowrate.nc",

@@ -1,4 +1,6 @@
-"""Shared builders for the physics tests."""
+"""Shared builders for the physics tests, and the smoke study run once per test session."""
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -31,3 +33,14 @@ def engine(pos, m, walls=None, dt=1e-6, gravity=(0.0, 0.0, 0.0), **kw):
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session")
+def smoke_study(tmp_path_factory):
+    """The whole smoke study run locally (`snakemake -j2`) in a copy of the workflow."""
+    from workflowcopy import SNAKEMAKE, workdir
+    wd = workdir(tmp_path_factory.mktemp("smoke"))
+    res = subprocess.run(SNAKEMAKE + ["-j2", "--configfile", "config/smoke.yaml"], cwd=wd,
+                         capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return wd

@@ -1,41 +1,17 @@
 """Rule-level tests: the smoke study through `snakemake` end to end, and config validation."""
-import shutil
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-
-
-def workdir(tmp_path):
-    """A copy of the workflow (Snakefile, rules, config, profile) in a temporary folder."""
-    for name in ("Snakefile", "workflow", "config", "profiles"):
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, tmp_path / name, symlinks=False)
-        else:
-            shutil.copy(src, tmp_path / name)
-    return tmp_path
-
-
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory):
-    wd = workdir(tmp_path_factory.mktemp("smoke"))
-    res = subprocess.run(SNAKEMAKE + ["-j2", "--configfile", "config/smoke.yaml"], cwd=wd,
-                         capture_output=True, text=True, timeout=900)
-    assert res.returncode == 0, res.stderr[-3000:]
-    return wd
+from workflowcopy import SNAKEMAKE, workdir
 
 
 @pytest.mark.slow
-def test_smoke_study_tables_have_dims_and_units(smoke):
-    flow = xr.open_dataset(smoke / "results/smoke/tables/flowrate.nc")
+def test_smoke_study_tables_have_dims_and_units(smoke_study):
+    flow = xr.open_dataset(smoke_study / "results/smoke/tables/flowrate.nc")
     assert flow.Q.dims == ("D", "f")
     assert flow.sizes == {"D": 4, "f": 2}
     assert flow.Q.attrs["units"] == "kg s-1" and flow.D.attrs["units"] == "m"
@@ -44,19 +20,19 @@ def test_smoke_study_tables_have_dims_and_units(smoke):
     big, small = flow.Q.isel(D=-1).values, flow.Q.isel(D=0).values
     assert np.all(np.isfinite(big))
     assert np.all(big[np.isfinite(small)] > small[np.isfinite(small)])
-    fits = xr.open_dataset(smoke / "results/smoke/tables/fits.nc")
+    fits = xr.open_dataset(smoke_study / "results/smoke/tables/fits.nc")
     for v in ("C", "alpha1", "alpha2", "Dmin", "Dmin_at_f0", "fit_status", "covariance"):
         assert v in fits
     assert fits.Dmin.attrs["units"] == "m"
 
 
 @pytest.mark.slow
-def test_smoke_coarse_graining_tables_and_mass_flux_check(smoke):
-    table = xr.open_dataset(smoke / "results/smoke/tables/kinetic_pressure.nc")
+def test_smoke_coarse_graining_tables_and_mass_flux_check(smoke_study):
+    table = xr.open_dataset(smoke_study / "results/smoke/tables/kinetic_pressure.nc")
     assert table.kinetic_pressure.dims == ("D", "f")
     assert table.kinetic_pressure.attrs["units"] == "Pa"
     assert np.all(table.kinetic_pressure.values > 0)
-    runs = sorted((smoke / "results/smoke/cg").glob("*/*/kinetic_pressure.nc"))
+    runs = sorted((smoke_study / "results/smoke/cg").glob("*/*/kinetic_pressure.nc"))
     assert len(runs) == 4
     for path in runs:
         kp = xr.open_dataset(path)
@@ -71,8 +47,8 @@ def test_smoke_coarse_graining_tables_and_mass_flux_check(smoke):
 
 
 @pytest.mark.slow
-def test_smoke_study_figures_exist_and_are_not_empty(smoke):
-    figs = sorted((smoke / "results/smoke/figures").iterdir())
+def test_smoke_study_figures_exist_and_are_not_empty(smoke_study):
+    figs = sorted((smoke_study / "results/smoke/figures").iterdir())
     names = {p.name for p in figs}
     for n in ("fig2_discharged_mass", "fig3_flow_rate_vs_diameter", "fig4_normalised_flow_rate",
               "fig5_large_orifices", "fig6_volume_fraction", "fig7_velocity",
@@ -83,21 +59,21 @@ def test_smoke_study_figures_exist_and_are_not_empty(smoke):
 
 
 @pytest.mark.slow
-def test_smoke_rules_have_logs_and_benchmarks(smoke):
-    logs = list((smoke / "results/smoke/logs").glob("discharge-*.log"))
-    assert len(list((smoke / "results/smoke/logs").glob("cg-*.log"))) == 4
+def test_smoke_rules_have_logs_and_benchmarks(smoke_study):
+    logs = list((smoke_study / "results/smoke/logs").glob("discharge-*.log"))
+    assert len(list((smoke_study / "results/smoke/logs").glob("cg-*.log"))) == 4
     assert len(logs) == 8
     assert any("particle-steps/s" in p.read_text() for p in logs)
-    assert len(list((smoke / "results/smoke/benchmarks").glob("discharge-*.tsv"))) == 8
+    assert len(list((smoke_study / "results/smoke/benchmarks").glob("discharge-*.tsv"))) == 8
 
 
 @pytest.mark.slow
-def test_editing_the_sweep_reruns_only_new_jobs(smoke):
-    cfg = yaml.safe_load((smoke / "config/smoke.yaml").read_text())
+def test_editing_the_sweep_reruns_only_new_jobs(smoke_study):
+    cfg = yaml.safe_load((smoke_study / "config/smoke.yaml").read_text())
     cfg["sweep"]["frequencies"] = [0.0, 0.5, 1.0]
-    (smoke / "config/extended.yaml").write_text(yaml.safe_dump(cfg))
+    (smoke_study / "config/extended.yaml").write_text(yaml.safe_dump(cfg))
     res = subprocess.run(SNAKEMAKE + ["-n", "--configfile", "config/extended.yaml",
-                                      "--quiet", "rules"], cwd=smoke, capture_output=True,
+                                      "--quiet", "rules"], cwd=smoke_study, capture_output=True,
                          text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     text = res.stdout + res.stderr
@@ -109,12 +85,12 @@ def test_editing_the_sweep_reruns_only_new_jobs(smoke):
 
 
 @pytest.mark.slow
-def test_changing_physics_gives_new_output_paths(smoke):
-    cfg = yaml.safe_load((smoke / "config/smoke.yaml").read_text())
+def test_changing_physics_gives_new_output_paths(smoke_study):
+    cfg = yaml.safe_load((smoke_study / "config/smoke.yaml").read_text())
     cfg["material"]["friction"] = 0.4
-    (smoke / "config/physics.yaml").write_text(yaml.safe_dump(cfg))
+    (smoke_study / "config/physics.yaml").write_text(yaml.safe_dump(cfg))
     res = subprocess.run(SNAKEMAKE + ["-n", "--configfile", "config/physics.yaml", "--quiet",
-                                      "rules"], cwd=smoke, capture_output=True, text=True,
+                                      "rules"], cwd=smoke_study, capture_output=True, text=True,
                          timeout=300)
     text = res.stdout + res.stderr
     counts = {l.split()[0]: l.split()[-1] for l in text.splitlines()
