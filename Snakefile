@@ -27,6 +27,8 @@ else:
     include: "workflow/rules/figures.smk"
     include: "workflow/rules/cg.smk"
     include: "workflow/rules/figures_cg.smk"
+    include: "workflow/rules/movie.smk"
+    include: "workflow/rules/report.smk"
 
     # seconds-long steps run on the submitting host, not as cluster jobs
     localrules:
@@ -37,6 +39,8 @@ else:
         figures,
         kinetic_pressure,
         figures_cg,
+        movie,
+        table_html,
 
     rule all:
         input:
@@ -45,3 +49,5 @@ else:
             FIGURES,
             [f"{ROOT}/tables/kinetic_pressure.nc"] if CG_RUNS else [],
             CG_FIGURES,
+            MOVIES,
+            TABLE_PAGES,

@@ -51,3 +51,5 @@ coarse_graining:
   times: [0.5, 1.0, 1.5]     # s: the maps of Figs. 6-8
   map_diameter: 0.036        # m: the orifice of Figs. 6-9 (the paper's 6.2 d)
   pressure_diameters: [0.020, 0.036]   # m: Fig. 10 (the paper's 3.45 d and 6.2 d)
+movie:
+  runs: [[0.036, 0.0], [0.036, 1.0]]   # [D (m), f (Hz)]: GIFs of these snapshot runs ([] for none)

@@ -59,6 +59,16 @@ def test_smoke_study_figures_exist_and_are_not_empty(smoke_study):
 
 
 @pytest.mark.slow
+def test_smoke_study_movie_and_table_pages(smoke_study):
+    study = smoke_study / "results/smoke"
+    assert sorted(p.name for p in (study / "movies").iterdir()) == [
+        "D26mm_f1Hz_r0.gif", "D26mm_f1Hz_r0.html"]
+    assert sorted(p.name for p in (study / "tables").glob("*.html")) == [
+        "fits.html", "flowrate.html", "kinetic_pressure.html"]
+    assert "Hz" in (study / "tables/flowrate.html").read_text()
+
+
+@pytest.mark.slow
 def test_smoke_rules_have_logs_and_benchmarks(smoke_study):
     logs = list((smoke_study / "results/smoke/logs").glob("discharge-*.log"))
     assert len(list((smoke_study / "results/smoke/logs").glob("cg-*.log"))) == 4
@@ -104,6 +114,7 @@ def test_changing_physics_gives_new_output_paths(smoke_study):
     (("sweep", "frequencies", ["fast", 1.0]), ["frequencies", "number"]),
     (("material", "restitution", 1.5), ["restitution"]),
     (("time_step", None, 0.01), ["time_step", "collision time"]),
+    (("movie", "runs", [[0.012, 0.0]]), ["movie.runs", "not a snapshot run"]),
 ])
 def test_bad_config_stops_before_any_job(tmp_path, change, words):
     wd = workdir(tmp_path)

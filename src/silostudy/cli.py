@@ -63,6 +63,13 @@ def _cmd_export_vtk(a) -> None:
     print(f"{len(frames)} frames written to {a.out} (open snapshots.pvd in ParaView)")
 
 
+def _cmd_movie(a) -> None:
+    from .plots.movie import movie_page, render_movie
+    print(f"wrote {render_movie(a.snapshots, a.out, max_fps=a.max_fps)}")
+    if a.page:
+        print(f"wrote {movie_page(a.out, a.page)}")
+
+
 def _cmd_bench(a) -> None:
     from .bench import main as bench_main
     bench_main(a)
@@ -103,6 +110,14 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("snapshots")
     v.add_argument("--out", required=True)
     v.set_defaults(func=_cmd_export_vtk)
+
+    m = sub.add_parser("movie", help="snapshots.nc -> a GIF of the grains cut by the plane y = 0")
+    m.add_argument("snapshots")
+    m.add_argument("--out", required=True, help="the GIF to write")
+    m.add_argument("--page", help="also an HTML page showing the GIF (for reports)")
+    m.add_argument("--max-fps", type=float, default=20.0,
+                   help="frames per second at most (denser snapshots play slowed down)")
+    m.set_defaults(func=_cmd_movie)
 
     b = sub.add_parser("bench", help="particle-steps per second on the standard benchmark scene")
     b.add_argument("--particles", type=int, default=4000)

@@ -89,6 +89,16 @@ properties:
   figures:
     type: object
     additionalProperties: true
+  movie:
+    type: object
+    additionalProperties: false
+    description: "GIFs of snapshot runs (grains cut by the plane y = 0, coloured by speed)"
+    properties:
+      runs:
+        description: "[D, f] pairs (m, Hz) of snapshot runs to render; [] for none"
+        type: array
+        items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
+      max_fps: {type: number, exclusiveMinimum: 0, description: "> 0: frames per second at most"}
   coarse_graining:
     type: object
     additionalProperties: false

@@ -1,0 +1,111 @@
+"""A netCDF table as a small self-contained HTML page (for the Snakemake report).
+
+Variables over (D, f) become one grid each (rows D in mm, columns f in Hz); variables over f alone,
+or scalars, become one table with the variables as columns. A variable `X_ci95` or `X_stderr` is
+shown with X as "value ± error". Units from the `units` attributes; global attributes listed below.
+"""
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+ERRORS = ("_ci95", "_stderr")
+STYLE = ("body{font-family:sans-serif;font-size:13px;margin:1em}"
+         "table{border-collapse:collapse;margin:0.5em 0 1.5em}"
+         "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+         "th{background:#eee}caption{text-align:left;font-weight:bold;padding:4px 0}")
+
+
+def _fmt(value, error=None) -> str:
+    if isinstance(value, (str, np.str_)):
+        return html.escape(str(value))
+    v = float(value)
+    if not np.isfinite(v):
+        return "–"
+    text = f"{v:.4g}"
+    if error is not None and np.isfinite(float(error)):
+        text += f" ± {float(error):.2g}"
+    return text
+
+
+def _axis(da: xr.DataArray) -> list[str]:
+    """Coordinate labels: D in mm, f in Hz, anything else as is."""
+    if da.name == "D":
+        return [f"{v * 1e3:g} mm" for v in da.values]
+    if da.name == "f":
+        return [f"{v:g} Hz" for v in da.values]
+    return [str(v) for v in da.values]
+
+
+def _label(ds: xr.Dataset, name: str) -> str:
+    a = ds[name].attrs
+    units = a.get("units")
+    text = name + (f" ({units})" if units and units != "1" else "")
+    if a.get("long_name"):
+        text += f": {a['long_name']}"
+    return html.escape(text)
+
+
+def _error_of(ds: xr.Dataset, name: str):
+    for suffix in ERRORS:
+        if name + suffix in ds:
+            return ds[name + suffix]
+    return None
+
+
+def dataset_html(ds: xr.Dataset, title: str) -> str:
+    """The whole dataset as an HTML page."""
+    shown = [n for n in ds.data_vars if not n.endswith(ERRORS) and ds[n].ndim <= 2]
+    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+             f"</title><style>{STYLE}</style></head><body><h2>{html.escape(title)}</h2>"]
+    grids = [n for n in shown if ds[n].ndim == 2]
+    for name in grids:
+        da, err = ds[name], _error_of(ds, name)
+        rows, cols = da.dims
+        parts.append(f"<table><caption>{_label(ds, name)}</caption><tr><th>{rows} \\ {cols}</th>")
+        parts += [f"<th>{c}</th>" for c in _axis(ds[cols])]
+        parts.append("</tr>")
+        for i, r in enumerate(_axis(ds[rows])):
+            cells = [_fmt(da.values[i, j], None if err is None else err.values[i, j])
+                     for j in range(da.shape[1])]
+            parts.append(f"<tr><th>{r}</th>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+        parts.append("</table>")
+    for dim in sorted({ds[n].dims[0] for n in shown if ds[n].ndim == 1}):
+        names = [n for n in shown if ds[n].dims == (dim,)]
+        parts.append(f"<table><caption>per {dim}</caption><tr><th>{dim}</th>")
+        parts += [f"<th>{_label(ds, n)}</th>" for n in names]
+        parts.append("</tr>")
+        for i, r in enumerate(_axis(ds[dim])):
+            cells = [_fmt(ds[n].values[i], None if _error_of(ds, n) is None
+                          else _error_of(ds, n).values[i]) for n in names]
+            parts.append(f"<tr><th>{r}</th>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+        parts.append("</table>")
+    scalars = [n for n in shown if ds[n].ndim == 0]
+    if scalars:
+        parts.append("<table><caption>scalars</caption>")
+        for n in scalars:
+            err = _error_of(ds, n)
+            parts.append(f"<tr><th>{_label(ds, n)}</th><td>"
+                         f"{_fmt(ds[n].values, None if err is None else err.values)}</td></tr>")
+        parts.append("</table>")
+    if ds.attrs:
+        parts.append("<table><caption>attributes</caption>")
+        parts += [f"<tr><th>{html.escape(str(k))}</th><td style='text-align:left'>"
+                  f"{html.escape(str(v))}</td></tr>" for k, v in ds.attrs.items()]
+        parts.append("</table>")
+    parts.append("</body></html>")
+    return "".join(parts)
+
+
+def write_table_html(table: str | Path, out: str | Path) -> Path:
+    """Render the netCDF `table` into the HTML file `out` (written atomically)."""
+    ds = xr.load_dataset(table)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".partial")
+    tmp.write_text(dataset_html(ds, Path(table).stem), encoding="utf-8")
+    tmp.replace(out)
+    return out
