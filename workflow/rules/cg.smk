@@ -24,6 +24,9 @@ rule coarse_grain:
         pressure=f"{ROOT}/cg/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/kinetic_pressure.nc",
     params:
         settings=CG_SETTINGS,
+    resources:
+        mem_mb=lambda wc: 1000 + STUDY.count // 50,   # one frame at a time, plus the grid
+        runtime=lambda wc: cg_minutes(),
     log:
         f"{ROOT}/logs/cg-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.log",
     benchmark:
