@@ -99,3 +99,36 @@ def test_grain_smaller_than_the_hole_falls_through():
 def test_rotating_rim_does_not_let_a_wide_grain_through():
     z = drop_through_hole(RADIUS, 0.9 * RADIUS, frequency=1.0)
     assert z > 0.0
+
+
+def test_energy_books_off_leaves_the_motion_unchanged_bit_for_bit(rng):
+    pos = lattice_packing(200, [[-0.02] * 3, [0.02] * 3], RADIUS, seed=5, gap=0.0) * 0.97
+    vel = rng.normal(scale=0.3, size=pos.shape)
+    runs = []
+    for books in (True, False):
+        e = engine(pos, material(e=0.5, mu=0.5), closed_box(0.021), dt=2e-6,
+                   gravity=(0, 0, -9.81), vel=vel, energy_books=books)
+        e.run(3000)
+        runs.append(e)
+    np.testing.assert_array_equal(runs[0].pos, runs[1].pos)
+    np.testing.assert_array_equal(runs[0].omega, runs[1].omega)
+    assert runs[0].energies()["dissipated"] > 0.0
+    assert math.isnan(runs[1].energies()["dissipated"])   # not booked, and says so
+
+
+def test_monodisperse_constants_agree_with_the_general_pair_path(rng):
+    """The reduced radius and mass of a monodisperse packing, taken as constants, give the same
+    motion as computing them per pair (to round-off over 3000 steps of a squeezed packing)."""
+    pos = lattice_packing(200, [[-0.02] * 3, [0.02] * 3], RADIUS, seed=6, gap=0.0) * 0.97
+    vel = rng.normal(scale=0.3, size=pos.shape)
+    runs = []
+    for mono in (True, False):
+        e = engine(pos, material(e=0.5, mu=0.5), closed_box(0.021), dt=2e-6,
+                   gravity=(0, 0, -9.81), vel=vel)
+        assert e.mono_r_eff == pytest.approx(0.5 * RADIUS, rel=1e-15)
+        if not mono:
+            e.mono_r_eff = e.mono_m_eff = 0.0
+        e.run(3000)
+        runs.append(e)
+    scale = np.abs(runs[0].pos).max()
+    assert np.abs(runs[0].pos - runs[1].pos).max() < 1e-9 * scale

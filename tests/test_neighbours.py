@@ -35,3 +35,16 @@ def test_stray_grain_far_away_does_not_explode_the_grid(rng):
     radius = np.full(500, 2.9e-3)
     found, _, _ = list_pairs(pos, radius, 1e-3)
     assert found == brute_force_pairs(pos, radius, 1e-3)
+
+
+def test_a_row_wider_than_the_first_buffer_is_found_whole(rng):
+    # one big grain among 600 small ones: its row holds far more than the 32 partners the
+    # one-pass search buffers at first, so the search must retry wider and lose nothing
+    pos = rng.uniform(0, 0.03, size=(600, 3))
+    pos[0] = [0.015, 0.015, 0.015]
+    radius = np.full(600, 1e-3)
+    radius[0] = 8e-3
+    found, row_start, partner = list_pairs(pos, radius, 5e-4)
+    assert found == brute_force_pairs(pos, radius, 5e-4)
+    assert np.diff(row_start).max() > 32
+    assert len(found) == len(partner)

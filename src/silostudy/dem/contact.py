@@ -25,11 +25,12 @@ SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
 @kernel(inline="always")
 def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
-                  vx, vy, vz, xix, xiy, xiz, dt):
+                  vx, vy, vz, xix, xiy, xiz, dt, track):
     """Force on grain i and the updated tangential spring of one contact.
 
     Returns (fx, fy, fz, xix, xiy, xiz, dissipated) with `dissipated` the energy (J) taken out of
-    the contact during this step by viscous damping and Coulomb sliding.
+    the contact during this step by viscous damping and Coulomb sliding when `track` is true
+    (0 otherwise: the energy books cost ~10 flops a contact and only energy output reads them).
     """
     sqrt_rd = math.sqrt(r_eff * overlap)
     k_n = 4.0 / 3.0 * y_eff * sqrt_rd
@@ -44,7 +45,7 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
     if f_n < 0.0:
         f_n = 0.0
     # what the elastic force does on the relative motion but the contact does not pass on
-    dissipated = (k_n * overlap - f_n) * v_n * dt
+    dissipated = (k_n * overlap - f_n) * v_n * dt if track else 0.0
 
     # tangential relative velocity
     tx = vx - v_n * nx
@@ -91,10 +92,11 @@ def hertz_mindlin(nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
             xix = -fx / k_t
             xiy = -fy / k_t
             xiz = -fz / k_t
-        kept2 = xix * xix + xiy * xiy + xiz * xiz
-        # work fed into the contact by the slip, less what the spring gained
-        dissipated += -(fx * tx + fy * ty + fz * tz) * dt - 0.5 * k_t * (kept2 - old2)
-    else:
+        if track:
+            kept2 = xix * xix + xiy * xiy + xiz * xiz
+            # work fed into the contact by the slip, less what the spring gained
+            dissipated += -(fx * tx + fy * ty + fz * tz) * dt - 0.5 * k_t * (kept2 - old2)
+    elif track:
         dissipated += gamma_t * (tx * tx + ty * ty + tz * tz) * dt
 
     return (f_n * nx + fx, f_n * ny + fy, f_n * nz + fz, xix, xiy, xiz, dissipated)

@@ -48,7 +48,8 @@ class Engine:
     def __init__(self, pos, radius, density, contact: ContactParameters, walls: WallSet,
                  dt: float, gravity=(0.0, 0.0, -9.81), vel=None, omega=None,
                  skin: float | None = None, sink_z: float | None = None,
-                 orientations: bool = False, contact_output: bool = False) -> None:
+                 orientations: bool = False, contact_output: bool = False,
+                 energy_books: bool = True) -> None:
         pos = np.array(pos, dtype=np.float64).reshape(-1, 3)
         n = pos.shape[0]
         radius = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,)).copy()
@@ -64,6 +65,13 @@ class Engine:
         self.sink_z = sink_z
         self.n_total = n
         self.contact_output = contact_output
+        # book the energy each contact dissipates (only energies() reads it)
+        self.energy_books = bool(energy_books)
+        # all grains alike: the reduced radius and mass of every pair are constants
+        same = n > 0 and bool(np.all(radius == radius[0]))
+        r0, m0 = (float(radius[0]), float(mass[0])) if same else (0.0, 0.0)
+        self.mono_r_eff = r0 * r0 / (r0 + r0) if same else 0.0
+        self.mono_m_eff = m0 * m0 / (m0 + m0) if same else 0.0
         self.total_mass = float(mass.sum())
         self.step_count = 0
         self.particle_steps = 0   # sum over steps of the grains in the system (work done)
@@ -156,6 +164,9 @@ class Engine:
         self.rebuilds += 1
         self.rebuild_seconds += time.perf_counter() - started
 
+    def _kernel_flags(self) -> tuple[float, float, bool]:
+        return self.mono_r_eff, self.mono_m_eff, self.energy_books
+
     def _accumulators(self) -> np.ndarray:
         """One (n, 6) force/torque accumulator per thread's block of rows (reused between calls)."""
         blocks = numba.get_num_threads()
@@ -174,7 +185,7 @@ class Engine:
                        self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
                        self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in,
                        self.wall_r_out, self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"],
-                       g["vel"], g["inv_mass"], 0.0)
+                       g["vel"], g["inv_mass"], 0.0, *self._kernel_flags())
 
     def run(self, nsteps: int) -> None:
         """Advance by exactly `nsteps` steps (rebuilding the neighbour list whenever needed)."""
@@ -192,7 +203,8 @@ class Engine:
                 self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
                 self.wall_kind,
                 self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
-                self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"], g["quat"])
+                self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"], g["quat"],
+                *self._kernel_flags())
             self.step_count += done
             self.particle_steps += done * g["pos"].shape[0]
             remaining -= done
@@ -221,7 +233,8 @@ class Engine:
                                   c.y_eff, c.g_eff)
         gvec = np.asarray(self.gravity)
         pot = -float(np.sum(g["mass"] * (g["pos"] @ gvec)))
-        diss = float(g["dissipated"].sum()) + self.dissipated_removed
+        diss = (float(g["dissipated"].sum()) + self.dissipated_removed if self.energy_books
+                else math.nan)   # not booked: the engine was made with energy_books=False
         return {"kinetic_translational": kin, "kinetic_rotational": rot, "elastic": el,
                 "potential": pot, "dissipated": diss}
 

@@ -71,8 +71,9 @@ def cell_sort(pos, cell_size):
 
 
 @kernel(inline="always")
-def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, offset, write):
-    """Count (write=False) or store (write=True) the partners j > i of grain i within reach."""
+def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, limit):
+    """The partners j > i of grain i within reach: the first `limit` go to out[0:limit]; returns
+    how many there are (more than `limit` tells the caller to retry with a wider buffer)."""
     c = cell_of[i]
     cx = c % dims[0]
     cy = (c // dims[0]) % dims[1]
@@ -95,33 +96,46 @@ def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, offset, writ
                 if x < 0 or x >= dims[0]:
                     continue
                 cc = (z * dims[1] + y) * dims[0] + x
-                for j in range(cell_start[cc], cell_start[cc + 1]):
-                    if j <= i:
-                        continue
+                # grains are sorted by cell: only those after i (j > i) are partners
+                for j in range(max(cell_start[cc], i + 1), cell_start[cc + 1]):
                     reach = ri + radius[j] + skin
                     ddx = pos[j, 0] - xi
                     ddy = pos[j, 1] - yi
                     ddz = pos[j, 2] - zi
                     if ddx * ddx + ddy * ddy + ddz * ddz < reach * reach:
-                        if write:
-                            out[offset + m] = j
+                        if m < limit:
+                            out[m] = j
                         m += 1
     return m
 
 
 @kernel(parallel=True)
 def build_pairs(pos, radius, skin, cell_of, cell_start, dims):
-    """Half Verlet list (CSR) of grains sorted by cell: (row_start, partner)."""
+    """Half Verlet list (CSR) of grains sorted by cell: (row_start, partner).
+
+    One pass over the cells into a buffer of `width` partners per row, then a compaction; a row
+    with more partners than that (very polydisperse packings) makes it retry, wider."""
     n = pos.shape[0]
     counts = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int64)
-    for i in prange(n):
-        counts[i + 1] = _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, dummy, 0, False)
+    width = 32
+    while True:
+        buf = np.empty((n, width), dtype=np.int32)
+        for i in prange(n):
+            counts[i + 1] = _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, buf[i],
+                                      width)
+        widest = 0
+        for i in range(n):
+            widest = max(widest, counts[i + 1])
+        if widest <= width:
+            break
+        width = widest
     for i in range(n):
         counts[i + 1] += counts[i]
     partner = np.empty(counts[n], dtype=np.int64)
     for i in prange(n):
-        _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, partner, counts[i], True)
+        start = counts[i]
+        for m in range(counts[i + 1] - start):
+            partner[start + m] = buf[i, m]
     return counts, partner
 
 

@@ -18,9 +18,11 @@ from .contact import elastic_energy, hertz_mindlin
 
 @kernel(inline="always")
 def pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi, acc, store,
-             pair_force, pair_half, y_eff, g_eff, beta, mu, dt):
+             pair_force, pair_half, y_eff, g_eff, beta, mu, dt, mono_r_eff, mono_m_eff, track):
     """Contacts of row i: adds forces and torques of both grains into `acc` (n, 6), updates
-    pair_xi; with `store`, also keeps the force on i and overlap/2 per pair. Returns dissipation."""
+    pair_xi; with `store`, also keeps the force on i and overlap/2 per pair. Returns dissipation
+    (with `track`). With mono_r_eff > 0 all grains are alike and the reduced radius and mass are
+    these constants (two divisions less per contact)."""
     xi_ = pos[i, 0]
     yi_ = pos[i, 1]
     zi_ = pos[i, 2]
@@ -65,10 +67,16 @@ def pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner, pair_xi, ac
         vx = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
         vy = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
         vz = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
-        mj = mass[j]
+        if mono_r_eff > 0.0:
+            r_eff = mono_r_eff
+            m_eff = mono_m_eff
+        else:
+            mj = mass[j]
+            r_eff = ri * rj / reach
+            m_eff = mi * mj / (mi + mj)
         fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
-            nx, ny, nz, overlap, ri * rj / reach, mi * mj / (mi + mj), y_eff, g_eff, beta, mu,
-            vx, vy, vz, pair_xi[k, 0], pair_xi[k, 1], pair_xi[k, 2], dt)
+            nx, ny, nz, overlap, r_eff, m_eff, y_eff, g_eff, beta, mu,
+            vx, vy, vz, pair_xi[k, 0], pair_xi[k, 1], pair_xi[k, 2], dt, track)
         pair_xi[k, 0] = hx
         pair_xi[k, 1] = hy
         pair_xi[k, 2] = hz

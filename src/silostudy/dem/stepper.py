@@ -21,11 +21,12 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
                    pos, vpred, wpred, force, torque, radius, mass,
                    row_start, partner, pair_xi, acc, store, pair_force, pair_half,
                    wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-                   wall_force, dissipated, vel, inv_mass, kick_dt):
+                   wall_force, dissipated, vel, inv_mass, kick_dt, mono_r_eff, mono_m_eff, track):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
     `acc` has one (n, 6) accumulator per block of rows (its first axis fixes the blocks). With
-    kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass.
+    kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass. With
+    `track` false no dissipation is booked; mono_r_eff > 0: all grains alike (see pair_row).
     """
     n = pos.shape[0]
     blocks = acc.shape[0]
@@ -35,9 +36,11 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
         a = acc[b]
         a[:, :] = 0.0
         for i in range(lo, hi):
-            dissipated[i] += pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner,
+            d = pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner,
                                       pair_xi, a, store, pair_force, pair_half, y_eff, g_eff,
-                                      beta, mu, dt)
+                                      beta, mu, dt, mono_r_eff, mono_m_eff, track)
+            if track:
+                dissipated[i] += d
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -55,14 +58,15 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
         if wall_kind.shape[0] > 0:
             wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(
                 i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal, wall_r_in,
-                wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff, beta, mu, dt)
+                wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff, beta, mu, dt, track)
             fx += wfx
             fy += wfy
             fz += wfz
             tx += wtx
             ty += wty
             tz += wtz
-            dissipated[i] += d
+            if track:
+                dissipated[i] += d
         m = mass[i]
         fx += m * gx
         fy += m * gy
@@ -85,7 +89,7 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
             pos, vel, omega, vpred, wpred, force, torque, radius, mass, inv_mass, inv_inertia,
             pos_build, row_start, partner, pair_xi, acc, store, pair_force, pair_half,
             wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-            wall_force, dissipated, quat):
+            wall_force, dissipated, quat, mono_r_eff, mono_m_eff, track):
     """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
     n = pos.shape[0]
     done = 0
@@ -102,6 +106,7 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
         compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu, pos, vpred, wpred, force, torque,
                        radius, mass, row_start, partner, pair_xi, acc, store, pair_force,
                        pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
-                       wall_r_out, wall_omega, wall_xi, wall_force, dissipated, vel, inv_mass, dt)
+                       wall_r_out, wall_omega, wall_xi, wall_force, dissipated, vel, inv_mass, dt,
+                       mono_r_eff, mono_m_eff, track)
         done += 1
     return done, False

@@ -110,7 +110,7 @@ def _release(i, w, wall_xi, wall_force, store):
 @kernel(inline="always")
 def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal,
                          wall_r_in, wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff,
-                         beta, mu, dt):
+                         beta, mu, dt, track):
     """Force, torque and dissipated energy on grain i from every wall; updates wall_xi[i].
 
     When `wall_force` has rows (a scene asked for contact output) the force of each wall on the
@@ -182,7 +182,7 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
             vz -= om * (ax * ry - ay * rx)
         gx, gy, gz, xix, xiy, xiz, d = hertz_mindlin(
             nx, ny, nz, overlap, r, mass[i], y_eff, g_eff, beta, mu, vx, vy, vz,
-            wall_xi[i, w, 0], wall_xi[i, w, 1], wall_xi[i, w, 2], dt)
+            wall_xi[i, w, 0], wall_xi[i, w, 1], wall_xi[i, w, 2], dt, track)
         wall_xi[i, w, 0] = xix
         wall_xi[i, w, 1] = xiy
         wall_xi[i, w, 2] = xiz

@@ -66,7 +66,7 @@ def _engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
     contact = ContactParameters.of(m)
     return Engine(pos, study.radius, m.density, contact, walls or silo_walls(study.silo_radius),
                   study.time_step, (0.0, 0.0, -G), vel, omega, skin=study.skin, sink_z=sink_z,
-                  contact_output=contact_output)
+                  contact_output=contact_output, energy_books=False)   # nothing reads them
 
 
 def _attrs(study: Study, **extra) -> dict:
