@@ -1,10 +1,14 @@
 """silostudy versus LIGGGHTS on the same settled bed, same machine, same run.
 
-    python benchmarks/compare_liggghts.py [--particles 4000] [--steps 2000] [--out DIR]
+    python benchmarks/compare_liggghts.py [--particles 4000] [--steps 2000] [--rounds 3]
+                                          [--skins 0.25] [--out FILE.json]
 
 Needs the `liggghts` executable (Debian: apt-get install liggghts). Makes the bed with
 `silostudy fill` (the standard benchmark scene), writes it as a LIGGGHTS data file, times LIGGGHTS
 (serial) on it, then silostudy with 1 and 2 threads on the same bed, and prints particle-steps/s.
+The two codes take turns for --rounds rounds and each keeps its best round, so a slow spell of
+the machine does not favour either. --skins: silostudy's neighbour skins (grain diameters) to
+time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin).
 """
 from __future__ import annotations
 
@@ -48,9 +52,11 @@ def liggghts_rate(workdir: Path, steps: int, n: int) -> float:
     return int(atoms) * int(nsteps) / float(seconds)
 
 
-def silostudy_rate(study, filled, steps: int, threads: int) -> float:
+def silostudy_rate(study, filled, steps: int, threads: int, skin: float | None = None) -> float:
     import numba
     numba.set_num_threads(threads)
+    if skin is not None:
+        study = study_from_dict(bench_study(len(filled.position), skin))
     e = _engine(study, filled.position.values, filled.velocity.values,
                 filled.angular_velocity.values, silo_walls(study.silo_radius))
     e.run(200)
@@ -61,25 +67,38 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--skins", default="0.1", help="silostudy skins in grain diameters")
     ap.add_argument("--out", default=None, help="write the figures as JSON here")
     a = ap.parse_args()
+    skins = [float(x) for x in a.skins.split(",")]
     study = study_from_dict(bench_study(a.particles))
+    best: dict[str, float] = {}
+
+    def keep(name, rate):
+        best[name] = max(best.get(name, 0.0), rate)
+
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         filled = fill(study, 1, tmp / "fill.nc", log=open(os.devnull, "w"))
         write_data(tmp / "bed.data", filled.position.values, study.diameter,
                    study.material.density, study.silo_radius)
-        lig = liggghts_rate(tmp, a.steps, a.particles)
-    serial = silostudy_rate(study, filled, a.steps, 1)
-    two = silostudy_rate(study, filled, a.steps, 2)
-    out = {"particles": a.particles, "steps": a.steps, "liggghts_serial": lig,
-           "silostudy_serial": serial, "silostudy_2_threads": two,
-           "serial_ratio": serial / lig, "thread_scaling": two / serial}
+        for _ in range(a.rounds):
+            keep("liggghts_serial", liggghts_rate(tmp, a.steps, a.particles))
+            for skin in skins:
+                keep(f"silostudy_serial_skin{skin:g}", silostudy_rate(study, filled, a.steps, 1, skin))
+            keep("silostudy_serial", best[f"silostudy_serial_skin{skins[0]:g}"])
+            keep("silostudy_2_threads", silostudy_rate(study, filled, a.steps, 2, skins[0]))
+    lig = best["liggghts_serial"]
+    out = {"particles": a.particles, "steps": a.steps, "rounds": a.rounds, **best,
+           "serial_ratio": best["silostudy_serial"] / lig,
+           "thread_scaling": best["silostudy_2_threads"] / best["silostudy_serial"]}
+    for skin in skins:
+        out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
     print(json.dumps(out, indent=1))
     if a.out:
         Path(a.out).parent.mkdir(parents=True, exist_ok=True)
         Path(a.out).write_text(json.dumps(out, indent=1))
-
 
 if __name__ == "__main__":
     main()

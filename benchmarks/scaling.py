@@ -52,6 +52,7 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         rows.append({"n": n, "threads": threads, "settled": settle,
                      "particle_steps_per_s": rate, "seconds_per_step": e.n / rate,
+                     "contacts_per_grain": e.contacts_per_grain(),
                      "peak_rss_mb": rss / 1024, "rss_before_mb": rss0 / 1024})
         del e
     return rows
@@ -96,7 +97,9 @@ def plot(ds, path) -> None:
     bx.loglog(ns, cost[0] * ns / ns[0], "k--", lw=0.8, label="linear in N")
     bx.set_xlabel("grains N")
     bx.set_ylabel("wall time per step (ms)")
-    bx.set_title(f"cost ~ N^{ds.attrs['cost_exponent_settled']:.2f} (settled beds)")
+    per_contact = ds.attrs.get("cost_exponent_per_contact_settled", float("nan"))
+    bx.set_title(f"cost ~ N^{ds.attrs['cost_exponent_settled']:.2f} (settled beds), "
+                 f"~ contacts^{per_contact:.2f}")
     bx.legend(fontsize=7)
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -136,18 +139,24 @@ def main() -> None:
         return next(r[k] for r in rows if r["n"] == n and r["threads"] == t)
 
     table = {k: np.array([[pick(k, n, t) for t in (1, 2)] for n in sizes], dtype=float)
-             for k in ("particle_steps_per_s", "seconds_per_step", "peak_rss_mb")}
+             for k in ("particle_steps_per_s", "seconds_per_step", "peak_rss_mb",
+                       "contacts_per_grain")}
     ds = xr.Dataset({k: (("n", "threads"), v) for k, v in table.items()},
                     coords={"n": ns, "threads": [1, 2]})
     ds["settled"] = ("n", np.array([n <= a.max_settled for n in sizes]))
     settled = ns <= a.max_settled
     slope = float(np.polyfit(np.log(ns[settled]), np.log(ds.seconds_per_step.sel(threads=1)
                                                             .values[settled]), 1)[0])
+    # the same per contact: small beds have more grains at the walls, so fewer grain contacts
+    contacts = ds.contacts_per_grain.sel(threads=1).values * ns
+    slope_contacts = float(np.polyfit(np.log(contacts[settled]), np.log(
+        ds.seconds_per_step.sel(threads=1).values[settled]), 1)[0])
     big = ns.argsort()[-2:]
     # peak RSS per process after the 1-thread run (the 2-thread engine is built after it)
     rss = ds.peak_rss_mb.sel(threads=1).values
     per_grain = float((rss[big[1]] - rss[big[0]]) * 1024 * 1024 / (ns[big[1]] - ns[big[0]]))
-    summary = {"cost_exponent_settled": slope, "bytes_per_grain": per_grain,
+    summary = {"cost_exponent_settled": slope,
+               "cost_exponent_per_contact_settled": slope_contacts, "bytes_per_grain": per_grain,
                "startup_first_s": first, "startup_cached_s": cached,
                "rows": rows}
     ds.attrs.update({k: v for k, v in summary.items() if k != "rows"})

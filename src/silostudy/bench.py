@@ -24,7 +24,7 @@ REFERENCE_RATE = 7.0e6
 LAST_RESULT = Path("results") / "bench" / "last.json"
 
 
-def bench_study(n: int, skin: float = 0.25) -> dict:
+def bench_study(n: int, skin: float = 0.1) -> dict:
     """The study config of the benchmark scene for N grains (neighbour skin in grain diameters)."""
     rc = 0.0475
     d = 5.8e-3
@@ -73,7 +73,7 @@ def best_rate(engine, steps: int, repeats: int = 3, between=None, chunk: int | N
     return 1.0 / best
 
 
-def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: float = 0.25) -> dict:
+def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: float = 0.1) -> dict:
     """Set up the benchmark scene, time `steps` steps, return the figures."""
     import numba
 

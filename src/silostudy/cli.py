@@ -124,8 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--steps", type=int, default=2000)
     b.add_argument("--threads", type=int, default=1)
     b.add_argument("--scene", choices=["settled", "discharge"], default="settled")
-    b.add_argument("--skin", type=float, default=0.25,
-                   help="neighbour-list skin in grain diameters (default 0.25)")
+    b.add_argument("--skin", type=float, default=0.1,
+                   help="neighbour-list skin in grain diameters (default 0.1, as in studies)")
     b.add_argument("--json", action="store_true")
     b.add_argument("--save", default=None, help="also write the JSON result to this file")
     b.set_defaults(func=_cmd_bench)

@@ -61,7 +61,7 @@ class Engine:
         (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
          self.wall_omega) = walls.arrays()
         nw = len(walls)
-        self.skin = float(skin) if skin is not None else 0.5 * float(radius.max(initial=0.0))
+        self.skin = float(skin) if skin is not None else 0.2 * float(radius.max(initial=0.0))
         self.sink_z = sink_z
         self.n_total = n
         self.contact_output = contact_output

@@ -27,7 +27,7 @@ properties:
   gravity: {$ref: "#/$defs/vec3", description: "m/s^2, default [0, 0, -9.81]"}
   time_step: {type: number, exclusiveMinimum: 0, description: "s, > 0 and below the stability limit"}
   duration: {type: number, minimum: 0, description: "s, >= 0"}
-  neighbour_skin: {type: number, exclusiveMinimum: 0, description: "m, > 0 (default: grain radius / 2)"}
+  neighbour_skin: {type: number, exclusiveMinimum: 0, description: "m, > 0 (default: a tenth of the largest grain diameter)"}
   impact_speed: {type: number, exclusiveMinimum: 0, description: "m/s, the speed for the collision-time check (default: from gravity and the scene's size)"}
   orientations: {type: boolean, description: "integrate orientation quaternions (default false)"}
   grains:

@@ -100,7 +100,7 @@ def study_from_dict(doc: dict) -> Study:
     study = Study(
         doc=doc, material=material, diameter=d, count=int(doc["grains"]["count"]),
         silo_radius=rc, silo_height=float(doc["silo"]["height"]),
-        time_step=float(doc["time_step"]), skin=float(doc.get("neighbour_skin", d / 4)),
+        time_step=float(doc["time_step"]), skin=float(doc.get("neighbour_skin", d / 10)),
         threads=int(doc.get("threads", 1)),
         checkpoint_interval=float(doc.get("checkpoint_interval", 300.0)),
         settle_kinetic_energy=float(fill.get("settle_kinetic_energy", 1e-3 * m * G * d)),
