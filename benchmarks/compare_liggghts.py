@@ -1,7 +1,7 @@
 """silostudy versus LIGGGHTS on the same settled bed, same machine, same run.
 
     python benchmarks/compare_liggghts.py [--particles 4000] [--steps 2000] [--rounds 3]
-                                          [--skins 0.25] [--out FILE.json]
+                                          [--skins 0.1] [--out FILE.json]
 
 Needs the `liggghts` executable (Debian: apt-get install liggghts). Makes the bed with
 `silostudy fill` (the standard benchmark scene), writes it as a LIGGGHTS data file, times LIGGGHTS
@@ -13,7 +13,6 @@ time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shutil
@@ -23,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from silostudy.bench import bench_study, best_rate
+from silostudy.bench import bench_study, best_rate, print_and_save
 from silostudy.silo.config import study_from_dict
 from silostudy.silo.geometry import silo_walls
 from silostudy.silo.protocol import _engine, fill
@@ -95,10 +94,8 @@ def main() -> None:
            "thread_scaling": best["silostudy_2_threads"] / best["silostudy_serial"]}
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
-    print(json.dumps(out, indent=1))
-    if a.out:
-        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(a.out).write_text(json.dumps(out, indent=1))
+    print_and_save(out, a.out)
+
 
 if __name__ == "__main__":
     main()

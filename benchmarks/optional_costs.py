@@ -11,7 +11,6 @@ A scene that does not declare a part runs the baseline code path.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import tempfile
@@ -68,10 +67,8 @@ def main() -> None:
     writer.close()
     base = results["baseline"]
     out = {k: {"ns_per_grain_step": v, "relative": v / base} for k, v in results.items()}
-    print(json.dumps(out, indent=1))
-    if a.out:
-        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(a.out).write_text(json.dumps(out, indent=1))
+    from silostudy.bench import print_and_save
+    print_and_save(out, a.out)
 
 
 if __name__ == "__main__":

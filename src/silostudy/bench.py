@@ -55,6 +55,15 @@ def measured_rate():
     return None, None
 
 
+def print_and_save(figures: dict, path: str | None) -> None:
+    """Print a benchmark's figures as JSON and, with a path, write them there too."""
+    text = json.dumps(figures, indent=1)
+    print(text)
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(text)
+
+
 def best_rate(engine, steps: int, repeats: int = 3, between=None, chunk: int | None = None) -> float:
     """Best particle-steps per second of `repeats` runs of `steps` steps (warm engine).
 

@@ -1,7 +1,6 @@
 """Rule figures_cg: coarse-graining tables -> Figs. 6-11 (PNG and PDF)."""
 import sys
 
-import numpy as np
 import xarray as xr
 
 from silostudy.plots import fields as figs
