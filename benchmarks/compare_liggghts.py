@@ -7,12 +7,14 @@ Needs the `liggghts` executable (Debian: apt-get install liggghts). Makes the be
 `silostudy fill` (the standard benchmark scene), writes it as a LIGGGHTS data file, times LIGGGHTS
 (serial) on it, then silostudy with 1 and 2 threads on the same bed, and prints particle-steps/s.
 The two codes take turns for --rounds rounds and each keeps its best round, so a slow spell of
-the machine does not favour either. --skins: silostudy's neighbour skins (grain diameters) to
+the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
+timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin).
 """
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import re
 import shutil
@@ -62,6 +64,18 @@ def silostudy_rate(study, filled, steps: int, threads: int, skin: float | None =
     return best_rate(e, steps)
 
 
+def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000) -> float:
+    """silostudy on the same bed with the 30 mm orifice open and the bottom at 1 Hz (the
+    `silostudy bench --scene discharge` scene), timed after `develop` steps of flow."""
+    import numba
+    numba.set_num_threads(threads)
+    e = _engine(study, filled.position.values, filled.velocity.values,
+                filled.angular_velocity.values,
+                silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0), sink_z=-3 * study.diameter)
+    e.run(develop)
+    return best_rate(e, steps)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -88,10 +102,12 @@ def main() -> None:
                 keep(f"silostudy_serial_skin{skin:g}", silostudy_rate(study, filled, a.steps, 1, skin))
             keep("silostudy_serial", best[f"silostudy_serial_skin{skins[0]:g}"])
             keep("silostudy_2_threads", silostudy_rate(study, filled, a.steps, 2, skins[0]))
+            keep("silostudy_discharge_serial", discharge_rate(study, filled, a.steps, 1))
     lig = best["liggghts_serial"]
     out = {"particles": a.particles, "steps": a.steps, "rounds": a.rounds, **best,
            "serial_ratio": best["silostudy_serial"] / lig,
-           "thread_scaling": best["silostudy_2_threads"] / best["silostudy_serial"]}
+           "thread_scaling": best["silostudy_2_threads"] / best["silostudy_serial"],
+           "discharge_over_settled": best["silostudy_discharge_serial"] / best["silostudy_serial"]}
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
     print_and_save(out, a.out)

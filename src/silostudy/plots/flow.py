@@ -98,8 +98,16 @@ def fig4_normalised_flow_rate(flow: xr.Dataset, path) -> list:
     for i, D in enumerate(flow.D.values):
         sel = flow.sel(D=D)
         q_ref = float(sel.Q.sel(f=f_ref))
+        colour = cmap(i / max(nd - 1, 1))
         ax.errorbar(sel.f, sel.Q / q_ref, yerr=sel.Q_ci95 / q_ref, fmt="o-", capsize=3,
-                    color=cmap(i / max(nd - 1, 1)), label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
+                    color=colour, label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
+        # runs that clogged for good have no flowing window (Q undefined): mark them at Q = 0
+        if "clogged_fraction" in sel:
+            stuck = sel.f.values[(sel.clogged_fraction.values >= 1.0) & ~np.isfinite(sel.Q.values)]
+            ax.plot(stuck, np.zeros(len(stuck)), "x", color=colour, ms=9, mew=2)
+    if "clogged_fraction" in flow and bool(((flow.clogged_fraction >= 1.0)
+                                            & flow.Q.isnull()).any()):
+        ax.plot([], [], "x", color="0.3", ms=9, mew=2, label="clogged for good (Q = 0)")
     ax.set_xlabel("rotation frequency f (Hz)")
     ax.set_ylabel(f"Q / Q(f = {f_ref:g} Hz)")
     ax.set_title("Fig. 4: normalised flow rate versus rotation frequency")
