@@ -28,24 +28,36 @@ def run_killable(cmd, cwd, env, timeout):
     return proc.returncode, out
 
 
-@pytest.mark.slow
-def test_smoke_study_through_real_slurm_equals_local_run(smoke_study, tmp_path):
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
     require_system(localslurm.COMMANDS)
-    wd = workdir(tmp_path / "workflow")
     t0 = time.monotonic()
-    with localslurm.LocalSlurm(tmp_path / "slurm") as cluster:
-        startup = time.monotonic() - t0
-        rc, out = run_killable(
-            SNAKEMAKE + ["--profile", "profiles/slurm", "--configfile", "config/smoke.yaml",
-                         "--default-resources", "slurm_partition=debug",
-                         f"slurm_account={localslurm.ACCOUNT}", "mem_mb=1000", "runtime=30",
-                         "--slurm-init-seconds-before-status-checks", "2",
-                         "--latency-wait", "5", TARGET],
-            wd, cluster.env, TIMEOUT)
-        assert rc == 0, out[-4000:] + cluster.logs()
-        jobs = cluster.sacct()
-    print(f"SLURM up in {startup:.1f} s; study through SLURM in "
-          f"{time.monotonic() - t0 - startup:.0f} s; {len(jobs)} jobs")
+    with localslurm.LocalSlurm(tmp_path_factory.mktemp("slurm")) as c:
+        print(f"SLURM up in {time.monotonic() - t0:.1f} s")
+        yield c
+
+
+def through_slurm(cluster, wd, target, *extra):
+    """`snakemake --profile profiles/slurm` on this cluster; returns the output."""
+    t0 = time.monotonic()
+    rc, out = run_killable(
+        SNAKEMAKE + ["--profile", "profiles/slurm", "--configfile", "config/smoke.yaml",
+                     "--default-resources", "slurm_partition=debug",
+                     f"slurm_account={localslurm.ACCOUNT}", "mem_mb=1000", "runtime=30",
+                     "--slurm-init-seconds-before-status-checks", "2",
+                     "--latency-wait", "5", *extra, target],
+        wd, cluster.env, TIMEOUT)
+    assert rc == 0, out[-4000:] + cluster.logs()
+    print(f"{target} through SLURM in {time.monotonic() - t0:.0f} s")
+    return out
+
+
+@pytest.mark.slow
+def test_smoke_study_through_real_slurm_equals_local_run(smoke_study, cluster, tmp_path):
+    wd = workdir(tmp_path / "workflow")
+    before = {j["JobID"] for j in cluster.sacct()}
+    out = through_slurm(cluster, wd, TARGET)
+    jobs = [j for j in cluster.sacct() if j["JobID"] not in before]
 
     # every simulation went through sbatch: one fill and one job per (D, f), all completed
     runs = sorted(wd.glob("results/smoke/runs/*/*/*/discharge.nc"))
@@ -65,3 +77,15 @@ def test_smoke_study_through_real_slurm_equals_local_run(smoke_study, tmp_path):
     remote = xr.open_dataset(wd / TARGET)
     np.testing.assert_array_equal(remote.Q.values, local.Q.values)
     np.testing.assert_array_equal(remote.Q_ci95.values, local.Q_ci95.values)
+
+
+@pytest.mark.slow
+def test_squeue_status_for_clusters_without_accounting(cluster, tmp_path):
+    """The profile's documented fallback, `slurm-status-command: squeue`, also sees jobs end."""
+    wd = workdir(tmp_path / "workflow")
+    before = {j["JobID"] for j in cluster.sacct()}
+    through_slurm(cluster, wd, "all", "--until", "fill", "--slurm-status-command", "squeue")
+    assert len(list(wd.glob("results/smoke/fill/*/seed1.nc"))) == 1
+    assert not list(wd.glob("results/smoke/runs/*"))   # --until fill: nothing after it
+    jobs = [j for j in cluster.sacct() if j["JobID"] not in before]
+    assert len(jobs) == 1 and jobs[0]["State"] == "COMPLETED", jobs
