@@ -132,3 +132,35 @@ def test_monodisperse_constants_agree_with_the_general_pair_path(rng):
         runs.append(e)
     scale = np.abs(runs[0].pos).max()
     assert np.abs(runs[0].pos - runs[1].pos).max() < 1e-9 * scale
+
+
+def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatch):
+    """Grains falling into a silo with a rotating bottom and an open orifice: the run that checks
+    only the walls each grain was near at the last list build (walls_near) is bit-identical to
+    one that checks every wall for every grain at every step."""
+    from silostudy.dem.engine import Engine
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+
+    pos = lattice_in_cylinder(300, RADIUS, 0.02, 0.12, 1)
+    vel = rng.normal(scale=0.3, size=pos.shape)
+
+    def run():
+        e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.02, 0.012, 2 * math.pi), dt=1e-5,
+                   gravity=(0, 0, -9.81), vel=vel, sink_z=-0.01)
+        e.run(20000)
+        return e
+
+    fast = run()
+    assert np.count_nonzero(fast.wall_near) < 0.8 * fast.n   # the mask does skip work
+    every = Engine._mark_walls_near
+
+    def all_walls(self):
+        every(self)
+        self.wall_near[:] = (1 << len(self.walls)) - 1
+
+    monkeypatch.setattr(Engine, "_mark_walls_near", all_walls)
+    slow = run()
+    assert fast.n < 300 and fast.n == slow.n          # grains left through the orifice
+    np.testing.assert_array_equal(fast.pos, slow.pos)
+    np.testing.assert_array_equal(fast.omega, slow.omega)
+    np.testing.assert_array_equal(fast.wall_xi, slow.wall_xi)

@@ -17,7 +17,7 @@ import numpy as np
 from .neighbours import build_pairs, carry_history, cell_sort
 from .pairs import pair_elastic_energy, pair_max_overlap
 from .stepper import advance, compute_forces
-from .walls import WallSet, closest_point, wall_elastic_energy, wall_max_overlap
+from .walls import WallSet, closest_point, wall_elastic_energy, wall_max_overlap, walls_near
 
 #: per-grain arrays that travel together through sorting and removal
 GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
@@ -133,6 +133,7 @@ class Engine:
         self.walls = walls
         (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
          self.wall_omega) = arrays
+        self._mark_walls_near()
 
     # ---------------------------------------------------------------- kernels
     def _rebuild(self) -> None:
@@ -161,11 +162,22 @@ class Engine:
         self.pair_force = np.zeros((npair, 3))
         self.pair_half = np.full(npair, -1.0)
         self.pos_build = g["pos"].copy()
+        self._mark_walls_near()
         self.rebuilds += 1
         self.rebuild_seconds += time.perf_counter() - started
 
-    def _kernel_flags(self) -> tuple[float, float, bool]:
-        return self.mono_r_eff, self.mono_m_eff, self.energy_books
+    def _kernel_flags(self) -> tuple:
+        return self.mono_r_eff, self.mono_m_eff, self.energy_books, self.wall_near
+
+    def _mark_walls_near(self) -> None:
+        """Which walls each grain may touch before the next build (clears the other springs)."""
+        g = self.g
+        self.wall_near = np.zeros(self.n, dtype=np.int64)
+        if len(self.walls) > 62:
+            raise ValueError(f"{len(self.walls)} walls: at most 62 (one bit each in wall_near)")
+        walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.wall_kind, self.wall_point,
+                   self.wall_normal, self.wall_r_in, self.wall_r_out, g["wall_xi"],
+                   g["wall_force"], self.wall_near)
 
     def _accumulators(self) -> np.ndarray:
         """One (n, 6) force/torque accumulator per thread's block of rows (reused between calls)."""
@@ -309,3 +321,4 @@ class Engine:
         step, rebuilds, diss, work = s["scalars"]
         self.step_count, self.rebuilds, self.dissipated_removed = int(step), int(rebuilds), float(diss)
         self.particle_steps = int(work)
+        self._mark_walls_near()

@@ -21,12 +21,14 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
                    pos, vpred, wpred, force, torque, radius, mass,
                    row_start, partner, pair_xi, acc, store, pair_force, pair_half,
                    wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-                   wall_force, dissipated, vel, inv_mass, kick_dt, mono_r_eff, mono_m_eff, track):
+                   wall_force, dissipated, vel, inv_mass, kick_dt, mono_r_eff, mono_m_eff, track,
+                   wall_near):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
     `acc` has one (n, 6) accumulator per block of rows (its first axis fixes the blocks). With
     kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass. With
-    `track` false no dissipation is booked; mono_r_eff > 0: all grains alike (see pair_row).
+    `track` false no dissipation is booked; mono_r_eff > 0: all grains alike (see pair_row);
+    `wall_near[i]`: the walls grain i may touch before the next list build (walls.walls_near).
     """
     n = pos.shape[0]
     blocks = acc.shape[0]
@@ -55,10 +57,11 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
             tx += acc[b, i, 3]
             ty += acc[b, i, 4]
             tz += acc[b, i, 5]
-        if wall_kind.shape[0] > 0:
+        if wall_near[i] != 0:
             wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(
                 i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal, wall_r_in,
-                wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff, beta, mu, dt, track)
+                wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff, beta, mu, dt, track,
+                wall_near[i])
             fx += wfx
             fy += wfy
             fz += wfz
@@ -89,7 +92,7 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
             pos, vel, omega, vpred, wpred, force, torque, radius, mass, inv_mass, inv_inertia,
             pos_build, row_start, partner, pair_xi, acc, store, pair_force, pair_half,
             wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-            wall_force, dissipated, quat, mono_r_eff, mono_m_eff, track):
+            wall_force, dissipated, quat, mono_r_eff, mono_m_eff, track, wall_near):
     """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
     n = pos.shape[0]
     done = 0
@@ -107,6 +110,6 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
                        radius, mass, row_start, partner, pair_xi, acc, store, pair_force,
                        pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
                        wall_r_out, wall_omega, wall_xi, wall_force, dissipated, vel, inv_mass, dt,
-                       mono_r_eff, mono_m_eff, track)
+                       mono_r_eff, mono_m_eff, track, wall_near)
         done += 1
     return done, False

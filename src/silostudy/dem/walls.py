@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import prange
+
 from .jit import kernel
 
 from .contact import elastic_energy, hertz_mindlin
@@ -107,11 +109,38 @@ def _release(i, w, wall_xi, wall_force, store):
         wall_force[i, w, 2] = 0.0
 
 
+@kernel(parallel=True)
+def walls_near(pos_build, radius, margin, wall_kind, wall_point, wall_normal, wall_r_in,
+               wall_r_out, wall_xi, wall_force, near):
+    """At a neighbour-list build: near[i] gets bit w set when grain i is within its radius plus
+    `margin` (half the skin) of wall w. Until the next build no grain moves more than half the
+    skin, so no other grain-wall pair can touch, and those pairs' springs (and stored forces) are
+    cleared here. Walls only turn about their own axis, which leaves their shape in place."""
+    store = wall_force.shape[0] > 0
+    for i in prange(pos_build.shape[0]):
+        bits = 0
+        for w in range(wall_kind.shape[0]):
+            cx, cy, cz, valid = closest_point(
+                wall_kind[w], wall_point[w, 0], wall_point[w, 1], wall_point[w, 2],
+                wall_normal[w, 0], wall_normal[w, 1], wall_normal[w, 2], wall_r_in[w],
+                wall_r_out[w], pos_build[i, 0], pos_build[i, 1], pos_build[i, 2])
+            dx = pos_build[i, 0] - cx
+            dy = pos_build[i, 1] - cy
+            dz = pos_build[i, 2] - cz
+            reach = radius[i] + margin
+            if not valid or dx * dx + dy * dy + dz * dz < reach * reach:
+                bits |= 1 << w
+            else:
+                _release(i, w, wall_xi, wall_force, store)
+        near[i] = bits
+
+
 @kernel(inline="always")
 def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal,
                          wall_r_in, wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff,
-                         beta, mu, dt, track):
-    """Force, torque and dissipated energy on grain i from every wall; updates wall_xi[i].
+                         beta, mu, dt, track, near):
+    """Force, torque and dissipated energy on grain i from the walls it is near (bit w of
+    `near`, see walls_near); updates wall_xi[i].
 
     When `wall_force` has rows (a scene asked for contact output) the force of each wall on the
     grain is stored there too.
@@ -129,6 +158,8 @@ def wall_forces_on_grain(i, pos, vpred, wpred, radius, mass, wall_kind, wall_poi
     z = pos[i, 2]
     r = radius[i]
     for w in range(wall_kind.shape[0]):
+        if (near >> w) & 1 == 0:
+            continue
         px = wall_point[w, 0]
         py = wall_point[w, 1]
         pz = wall_point[w, 2]
