@@ -60,7 +60,7 @@ def estimated_minutes(n_steps_fraction=1.0):
 def cg_minutes():
     """Runtime estimate of one coarse-graining job for the cluster profile: snapshots x N x the
     measured cost per grain and frame (~1e-4 s, ~4.4e-4 s with the contact stress), doubled."""
-    snaps = config["discharge"].get("snapshots", {})
+    snaps = STUDY.snapshots
     frames = (STUDY.duration - snaps.get("start", 0.0)) / snaps.get("interval", 0.1)
     per_grain = 4.4e-4 if snaps.get("contacts", False) else 1.0e-4
     return max(10, int(2 * frames * STUDY.count * per_grain / 60))

@@ -1,0 +1,92 @@
+"""Two versions of silostudy timed side by side, one per core, then swapped: an A/B test that the
+machine's slow spells cannot bias (both versions live through the same spell).
+
+    python benchmarks/paired.py --base HEAD~1 [--new WORKTREE] [--rounds 3] [--skin 0.1]
+
+Checks `--base` out into a temporary git worktree (`--new` defaults to this working tree), fills
+the standard benchmark bed once, and in each round runs the serial settled-bed benchmark of both
+versions at the same time, `base` on core 0 and `new` on core 1, then the other way round. Prints
+every round's best-of-3 rate and the ratio new / base per pair. Needs two cores and `taskset`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def one(bed: str, skin: float) -> float:
+    """Serial settled-bed rate (best of 3 x 2000 steps) of the silostudy on sys.path."""
+    import numba
+    import xarray as xr
+
+    from silostudy.bench import bench_study, best_rate
+    from silostudy.silo.config import study_from_dict
+    from silostudy.silo.geometry import silo_walls
+    from silostudy.silo.protocol import _engine, fill
+
+    study = study_from_dict(bench_study(4000, skin))
+    if not Path(bed).exists():
+        fill(study, 1, bed, log=open(os.devnull, "w"))
+    f = xr.load_dataset(bed)
+    numba.set_num_threads(1)
+    e = _engine(study, f.position.values, f.velocity.values, f.angular_velocity.values,
+                silo_walls(study.silo_radius))
+    e.run(300)
+    return best_rate(e, 2000)
+
+
+def launch(src: Path, core: int, bed: str, skin: float) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1"}
+    return subprocess.Popen(["taskset", "-c", str(core), sys.executable, __file__, "--one", bed,
+                             "--skin", str(skin)], env=env, stdout=subprocess.PIPE, text=True)
+
+
+def rate(proc: subprocess.Popen) -> float:
+    out, _ = proc.communicate()
+    return float(out.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--base", help="git revision to compare against")
+    ap.add_argument("--new", default=str(ROOT), help="source tree of the new version")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--skin", type=float, default=0.1, help="neighbour skin in grain diameters")
+    ap.add_argument("--one", help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.one:
+        print(one(a.one, a.skin))
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        base = Path(tmp) / "base"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(base),
+                        a.base], check=True)
+        try:
+            srcs = {"base": base / "src", "new": Path(a.new) / "src"}
+            bed = str(Path(tmp) / "bed.nc")
+            for name in srcs:      # compile each version once, and make the bed
+                rate(launch(srcs[name], 0, bed, a.skin))
+            rows = []
+            for _ in range(a.rounds):
+                for cores in ((0, 1), (1, 0)):
+                    procs = {n: launch(srcs[n], c, bed, a.skin) for n, c in zip(srcs, cores)}
+                    r = {n: rate(p) for n, p in procs.items()}
+                    rows.append({"base_core": cores[0], **r, "ratio": r["new"] / r["base"]})
+                    print(json.dumps(rows[-1]), flush=True)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)])
+    ratios = [r["ratio"] for r in rows]
+    print(json.dumps({"pairs": len(rows), "new_faster_in": sum(x > 1 for x in ratios),
+                      "median_ratio": statistics.median(ratios)}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
