@@ -2,6 +2,8 @@
 #   snakemake -j2                                   default study (config/config.yaml)
 #   snakemake -j2 --configfile config/paper.yaml    the paper's parameters (a cluster job)
 # See README.md for the DAG and the outputs under results/<study>/.
+from importlib.resources import files
+
 from snakemake.utils import min_version, validate
 
 min_version("8.0")
@@ -19,10 +21,12 @@ if "levers" in config:
     include: "workflow/rules/tradeoff.smk"
 
 else:
-    validate(config, "workflow/schemas/config.schema.yaml")
+    # one schema for the workflow and the CLI: the package's own
+    validate(config, str(files("silostudy") / "schemas" / "study.schema.yaml"))
 
     include: "workflow/rules/common.smk"
     include: "workflow/rules/simulate.smk"
+    include: "workflow/rules/precision.smk"
     include: "workflow/rules/reduce.smk"
     include: "workflow/rules/figures.smk"
     include: "workflow/rules/cg.smk"
@@ -34,8 +38,13 @@ else:
     localrules:
         all,
         study_config,
+        plan,
+        precision,
         flowrate,
+        contrasts,
         fits,
+        findings,
+        findings_html,
         figures,
         kinetic_pressure,
         figures_cg,
@@ -46,8 +55,11 @@ else:
         input:
             f"{ROOT}/tables/flowrate.nc",
             f"{ROOT}/tables/fits.nc",
+            f"{ROOT}/tables/contrasts.nc",
+            f"{ROOT}/tables/findings.nc",
+            f"{ROOT}/tables/precision.nc",
             FIGURES,
-            [f"{ROOT}/tables/kinetic_pressure.nc"] if CG_RUNS else [],
+            [f"{ROOT}/tables/kinetic_pressure.nc"] if HAS_FIELDS else [],
             CG_FIGURES,
             MOVIES,
             TABLE_PAGES,

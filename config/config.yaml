@@ -39,7 +39,6 @@ sweep:
   replicates: 1
   snapshot_runs: all        # every run writes snapshots: <p_k>(D, f) needs them all
 flowrate:
-  window: 0.1                # s
   skip: 0.2                  # s
   max_fraction: 0.7
 figures:

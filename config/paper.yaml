@@ -42,7 +42,6 @@ sweep:
   replicates: 3
   snapshot_runs: [[0.036, 0.0], [0.036, 0.3], [0.036, 1.0], [0.020, 0.0], [0.020, 0.3], [0.020, 1.0]]
 flowrate:
-  window: 0.5
   skip: 1.0
   max_fraction: 0.8
 figures:

@@ -24,7 +24,7 @@ sweep:
   frequencies: [0.0, 1.0]                   # Hz
   replicates: 1
   snapshot_runs: [[0.020, 0.0], [0.020, 1.0], [0.026, 0.0], [0.026, 1.0]]
-flowrate: {window: 0.05, skip: 0.05, max_fraction: 0.8}
+flowrate: {skip: 0.05, max_fraction: 0.8}
 figures: {fig3_frequencies: [0.0, 1.0]}
 coarse_graining: {nr: 20, nz: 41, times: [0.2, 0.4], map_diameter: 0.020, pressure_diameters: [0.020, 0.026]}
 movie: {runs: [[0.026, 1.0]]}

@@ -15,7 +15,7 @@ base:                        # a complete study config (the same schema as confi
     stop_fraction: 0.7
     clog_time: 0.5
     snapshots: {interval: 0.05, start: 0.2, contacts: false}
-  flowrate: {window: 0.1, skip: 0.2, max_fraction: 0.6}
+  flowrate: {skip: 0.2, max_fraction: 0.6}
   coarse_graining: {nr: 24, nz: 41}
 cases:                       # [D (m), f (Hz)]: a small orifice and a large one
   - [0.017, 0.3]

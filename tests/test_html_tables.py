@@ -51,3 +51,15 @@ def test_write_is_atomic_and_reads_the_netcdf(tmp_path):
     out = write_table_html(tmp_path / "flowrate.nc", tmp_path / "flowrate.html")
     assert out.read_text().startswith("<!DOCTYPE html>") and "<h2>flowrate</h2>" in out.read_text()
     assert not list(tmp_path.glob("*.partial"))
+
+
+def test_contrasts_over_f_ref_become_one_grid_each():
+    ds = table()
+    c = np.stack([ds.Q.values / ds.Q.values[:, 1:2] - 1, ds.Q.values / ds.Q.values[:, :1] - 1])
+    ds["Q_contrast"] = (("f_ref", "D", "f"), c, {"units": "1"})
+    ds["Q_contrast_ci95"] = (("f_ref", "D", "f"), np.full(c.shape, 0.01), {"units": "1"})
+    ds = ds.assign_coords(f_ref=("f_ref", [0.3, 0.0]))
+    html = dataset_html(ds, "contrasts")
+    rows = cells(html, "Q_contrast at f_ref = 0.3 Hz")
+    assert rows[2] == ["20 mm", "-0.01002 ± 0.01", "0 ± 0.01"]
+    assert "Q_contrast at f_ref = 0 Hz</caption>" in html

@@ -4,7 +4,8 @@ import pytest
 import xarray as xr
 
 from silostudy.reduce.fits import eq1, fit_eq1, fits_table, linear_extrapolation
-from silostudy.reduce.flowrate import FlowRateSettings, flow_rate, flowing_windows, flowrate_table
+from silostudy.reduce.flowrate import clogged_for_good, flowrate_table, run_flow_rate
+from silostudy.reduce.intervals import FlowingRule
 
 
 def synthetic_run(q, duration=10.0, dt=1e-3, noise=0.0, clogs=(), D=0.02, f=0.0, seed=0,
@@ -25,38 +26,49 @@ def synthetic_run(q, duration=10.0, dt=1e-3, noise=0.0, clogs=(), D=0.02, f=0.0,
          "clog_end": ("clog", np.array([c[1] for c in clogs], dtype=float))},
         coords={"time": t},
         attrs={"total_mass": total, "n_grains": 1000, "orifice_diameter": D,
-               "rotation_frequency": f, "grain_diameter": 5.8e-3, "status": status})
+               "rotation_frequency": f, "grain_diameter": 5.8e-3, "status": status, "seed": 0})
 
 
 def test_flow_rate_recovers_the_slope_within_its_ci_and_skips_clogs():
     q = 0.05
     runs = [synthetic_run(q, noise=2e-4, clogs=[(3.0, 4.5), (7.0, 7.8)], seed=s) for s in range(3)]
-    res = flow_rate(runs, FlowRateSettings(window=0.2, skip=0.2, max_fraction=1.0))
-    assert abs(res["Q"] - q) < res["Q_ci95"]
-    assert res["Q_ci95"] < 0.05 * q
-    # with the clogs counted as flowing, the mean would be 23% low: they were excluded
-    flat = flowing_windows(runs[0], FlowRateSettings(window=0.2, skip=0.2, max_fraction=1.0))
-    assert flat.min() > 0.5 * q
+    for k, r in enumerate(runs):
+        r.attrs["seed"] = k
+    table = flowrate_table(runs, FlowingRule(skip=0.2, max_fraction=1.0))
+    cell = table.isel(D=0, f=0)
+    assert str(cell.Q_method.values) == "replicates" and int(cell.n_replicates) == 3
+    # the jitter's running maximum biases M(t) by ~0.2%: no coverage claim here (test_intervals)
+    assert float(cell.Q) == pytest.approx(q, rel=0.005) and float(cell.Q_ci95) < 0.05 * q
+    # with the clogs counted as flowing the rate would be 23% low: they were excluded
+    est, flowing = run_flow_rate(runs[0], FlowingRule(skip=0.2, max_fraction=1.0))
+    assert flowing == pytest.approx(10.0 - 0.2 - 1.5 - 0.8, abs=0.01)
+    assert est.value == pytest.approx(q, rel=0.01)
 
 
 def test_clog_that_never_breaks_is_excluded_to_the_end():
     run = synthetic_run(0.02, clogs=[(2.0, np.nan)], status="clogged")
-    windows = flowing_windows(run, FlowRateSettings(window=0.1, skip=0.0, max_fraction=1.0))
-    assert len(windows) == 20  # 0..2 s only (the clog starts at 2 s): 20 whole windows of 0.1 s
-    assert np.allclose(windows, 0.02)
+    est, flowing = run_flow_rate(run, FlowingRule(skip=0.0, max_fraction=1.0))
+    assert flowing == pytest.approx(2.0, abs=2e-3)
+    assert est.value == pytest.approx(0.02, rel=1e-6)
+    assert clogged_for_good(run)
 
 
-def test_too_few_windows_give_nan_ci_not_a_number():
-    run = synthetic_run(0.02, duration=0.25)
-    res = flow_rate([run], FlowRateSettings(window=0.1, skip=0.0, max_fraction=1.0))
-    assert res["n_windows"] == 2 and np.isnan(res["Q_ci95"]) and np.isfinite(res["Q"])
+def test_a_run_that_hardly_flowed_has_no_rate_and_one_fill_uses_its_within_run_interval():
+    short = synthetic_run(0.02, duration=0.08)
+    est, _ = run_flow_rate(short, FlowingRule(skip=0.0, max_fraction=1.0, min_flowing_time=0.1))
+    assert np.isnan(est.value)
+    table = flowrate_table([synthetic_run(0.02, duration=2.0, noise=1e-5)],
+                           FlowingRule(skip=0.0, max_fraction=1.0))
+    assert str(table.Q_method.values[0, 0]) == "within-run blocking"
+    assert np.isfinite(float(table.Q_ci95[0, 0]))
 
 
 def test_flowrate_table_has_dims_units_and_grains_per_second():
     runs = [synthetic_run(0.01 * (i + 1), D=d, f=f, seed=i)
             for i, (d, f) in enumerate([(0.02, 0.0), (0.02, 1.0), (0.03, 0.0), (0.03, 1.0)])]
-    table = flowrate_table(runs, FlowRateSettings(window=0.5, skip=0.0, max_fraction=1.0))
+    table = flowrate_table(runs, FlowingRule(skip=0.0, max_fraction=1.0))
     assert table.Q.dims == ("D", "f") and table.Q.attrs["units"] == "kg s-1"
+    assert table.Q_run.dims == ("D", "f", "replicate")
     assert table.Q.sel(D=0.03, f=1.0) == pytest.approx(0.04, rel=1e-6)
     grain_mass = runs[0].attrs["total_mass"] / 1000
     assert float(table.Q_grains.sel(D=0.02, f=0.0)) == pytest.approx(0.01 / grain_mass, rel=1e-6)

@@ -39,6 +39,18 @@ def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
     return path
 
 
+def benchmark_seconds(path: str | Path) -> float:
+    """Wall seconds of a job from its Snakemake benchmark file (TSV, column `s`); NaN if absent."""
+    p = Path(path)
+    if not p.is_file():
+        return float("nan")
+    lines = p.read_text().splitlines()
+    if len(lines) < 2:
+        return float("nan")
+    header, row = lines[0].split("\t"), lines[-1].split("\t")
+    return float(row[header.index("s")])
+
+
 def config_hash(doc) -> str:
     """A stable hash of a configuration mapping (JSON with sorted keys)."""
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]

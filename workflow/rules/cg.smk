@@ -6,12 +6,6 @@ CG_SETTINGS.update({k: config.get("flowrate", {})[k] for k in ("skip", "max_frac
                     if k in config.get("flowrate", {})})
 
 
-def cg_dir(run):
-    return run.replace(f"/runs/{PROTOCOL}/snap/", f"/cg/{PROTOCOL}/")
-
-
-CG_RUNS = [cg_dir(d) for d in SNAPSHOT_DIRS]
-
 
 rule coarse_grain:
     """Fields at chosen times, time-averaged maps and orifice profiles, <p_k> near the orifice."""
@@ -36,9 +30,10 @@ rule coarse_grain:
 
 
 rule kinetic_pressure:
-    """<p_k>(D, f) with 95% CIs and the orifice mass-flux check, one table."""
+    """<p_k>, orifice means and the mass-flow index per (D, f, replicate) and over replicates,
+    with 95% intervals, and the orifice mass-flux check: one table."""
     input:
-        [f"{d}/kinetic_pressure.nc" for d in CG_RUNS],
+        lambda wc: [f"{d}/kinetic_pressure.nc" for d in planned_cg_dirs()],
     output:
         f"{ROOT}/tables/kinetic_pressure.nc",
     log:

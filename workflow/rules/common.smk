@@ -4,6 +4,7 @@ import sys
 
 import yaml
 
+from silostudy.plan import Precision
 from silostudy.silo.config import physics_doc, study_from_dict
 from silostudy.validate import ConfigError
 
@@ -33,11 +34,14 @@ def mm(D):
     return f"{D * 1e3:g}"
 
 
-RUNS = [(mm(D), f"{f:g}", r) for D in SWEEP["diameters"] for f in SWEEP["frequencies"]
-        for r in range(REPLICATES)]
+# the first stage: `replicates` fills of every run, or the precision block's pilot; the plan
+# (checkpoint `plan`, workflow/rules/precision.smk) may then add replicates per orifice
+PRECISION = Precision.of(config.get("precision"), REPLICATES)
+PILOT = PRECISION.pilot_replicates
+CELLS = [(mm(D), f"{f:g}") for D in SWEEP["diameters"] for f in SWEEP["frequencies"]]
+PILOT_RUNS = [(D, f, r) for D, f in CELLS for r in range(PILOT)]
 _snap = SWEEP.get("snapshot_runs", [])
-SNAPSHOT_RUNS = ({(D, f) for D, f, _ in RUNS} if _snap == "all"
-                 else {(mm(D), f"{f:g}") for D, f in _snap})
+SNAPSHOT_RUNS = set(CELLS) if _snap == "all" else {(mm(D), f"{f:g}") for D, f in _snap}
 
 
 def run_dir(D, f, r):
@@ -46,8 +50,26 @@ def run_dir(D, f, r):
     return f"{ROOT}/runs/{PROTOCOL}/{kind}/D{D}mm_f{f}Hz_r{r}"
 
 
-DISCHARGES = [f"{run_dir(D, f, r)}/discharge.nc" for D, f, r in RUNS]
-SNAPSHOT_DIRS = [run_dir(D, f, r) for D, f, r in RUNS if (D, f) in SNAPSHOT_RUNS]
+def planned_runs():
+    """Every (D, f, r) of the study once the plan is known (evaluated after the checkpoint)."""
+    with open(checkpoints.plan.get().output.replicates) as fh:
+        replicates = yaml.safe_load(fh)
+    return [(D, f, r) for D, f in CELLS for r in range(int(replicates[D]))]
+
+
+def planned_discharges(wildcards=None):
+    return [f"{run_dir(D, f, r)}/discharge.nc" for D, f, r in planned_runs()]
+
+
+def cg_dir(run):
+    return run.replace(f"/runs/{PROTOCOL}/snap/", f"/cg/{PROTOCOL}/")
+
+
+def planned_cg_dirs(wildcards=None):
+    return [cg_dir(run_dir(D, f, r)) for D, f, r in planned_runs() if (D, f) in SNAPSHOT_RUNS]
+
+
+HAS_FIELDS = bool(SNAPSHOT_RUNS)
 
 
 def estimated_minutes(n_steps_fraction=1.0):

@@ -9,7 +9,8 @@ rule figures:
     input:
         flowrate=rules.flowrate.output[0],
         fits=rules.fits.output[0],
-        discharges=DISCHARGES,
+        contrasts=rules.contrasts.output[0],
+        discharges=planned_discharges,
     output:
         **{n: report(f"{ROOT}/figures/{n}.png", caption=f"../report/{n}.rst",
                      category="Flow rate") for n in FIGURE_NAMES},

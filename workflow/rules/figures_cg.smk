@@ -4,13 +4,13 @@ CG_FIGURE_NAMES = ["fig6_volume_fraction", "fig7_velocity", "fig8_azimuthal_velo
                    "fig9_orifice_profiles", "fig10_kinetic_pressure_maps",
                    "fig11_kinetic_pressure_vs_f"]
 CG_FIGURES = (expand(f"{ROOT}/figures/{{name}}.{{ext}}", name=CG_FIGURE_NAMES, ext=["png", "pdf"])
-              if CG_RUNS else [])
+              if HAS_FIELDS else [])
 
 
 rule figures_cg:
     input:
-        fields=[f"{d}/cg_fields.nc" for d in CG_RUNS],
-        orifice=[f"{d}/cg_orifice.nc" for d in CG_RUNS],
+        fields=lambda wc: [f"{d}/cg_fields.nc" for d in planned_cg_dirs()],
+        orifice=lambda wc: [f"{d}/cg_orifice.nc" for d in planned_cg_dirs()],
         pressure=rules.kinetic_pressure.output[0],
     output:
         **{n: report(f"{ROOT}/figures/{n}.png", caption=f"../report/{n}.rst",

@@ -1,10 +1,12 @@
-# Reducers: per-run records -> flowrate.nc -> fits.nc (pure functions in silostudy.reduce).
+# Reducers: per-run records -> flowrate.nc -> contrasts.nc, fits.nc -> findings.nc (pure
+# functions in silostudy.reduce; the scripts only read and write files).
 
 
 rule flowrate:
-    """Q(D, f) over flowing windows, 95% CIs (batch means), clogged fraction."""
+    """Q per run and over replicates with 95% intervals (between fills, or within-run blocking
+    for a single fill), clogged fractions."""
     input:
-        DISCHARGES,
+        planned_discharges,
     output:
         f"{ROOT}/tables/flowrate.nc",
     params:
@@ -17,15 +19,44 @@ rule flowrate:
         "../scripts/flowrate.py"
 
 
+rule contrasts:
+    """X(D, f) / X(D, f_ref) - 1 paired by fill, for f_ref = 1 Hz and 0: Q and the fields."""
+    input:
+        flowrate=rules.flowrate.output[0],
+        fields=[f"{ROOT}/tables/kinetic_pressure.nc"] if HAS_FIELDS else [],
+    output:
+        f"{ROOT}/tables/contrasts.nc",
+    log:
+        f"{ROOT}/logs/contrasts.log",
+    script:
+        "../scripts/contrasts.py"
+
+
 rule fits:
-    """Eq. (1) per f, Dmin(f) and its extrapolation to f = 0."""
+    """Eq. (1) per f, Dmin(f) and its extrapolation to f = 0, bootstrap over replicates."""
     input:
         rules.flowrate.output,
     output:
         f"{ROOT}/tables/fits.nc",
+    params:
+        draws=config.get("fits", {}).get("bootstrap_draws", 400),
     log:
         f"{ROOT}/logs/fits.log",
     benchmark:
         f"{ROOT}/benchmarks/fits.tsv"
     script:
         "../scripts/fits.py"
+
+
+rule findings:
+    """The paper's claims, each with its statistic, 95% interval and verdict."""
+    input:
+        flowrate=rules.flowrate.output[0],
+        fits=rules.fits.output[0],
+        fields=[f"{ROOT}/tables/kinetic_pressure.nc"] if HAS_FIELDS else [],
+    output:
+        f"{ROOT}/tables/findings.nc",
+    log:
+        f"{ROOT}/logs/findings.log",
+    script:
+        "../scripts/findings.py"

@@ -1,9 +1,8 @@
 """Rule coarse_grain: snapshots.nc + discharge.nc -> cg_fields.nc, cg_orifice.nc, kinetic_pressure.nc."""
-import sys
 import time
 
 from silostudy.io import write_netcdf
-from silostudy.reduce.cgfields import CGSettings, coarse_grain_run
+from silostudy.reduce.cgfields import CGSettings, RunFields
 
 log = open(snakemake.log[0], "w")
 settings = dict(snakemake.params.settings)
@@ -17,9 +16,9 @@ def progress(k, n):
         print(f"frame {k + 1} / {n}, {time.perf_counter() - start:.1f} s", file=log, flush=True)
 
 
-fields, mean, pressure = coarse_grain_run(snakemake.input.snapshots, snakemake.input.discharge,
-                                          CGSettings(**settings), progress)
-write_netcdf(fields, snakemake.output.fields)
-write_netcdf(mean, snakemake.output.orifice)
-write_netcdf(pressure, snakemake.output.pressure)
-print(pressure, file=log)
+run = RunFields(snakemake.input.snapshots, snakemake.input.discharge,
+                CGSettings(**settings)).compute(progress)
+write_netcdf(run.fields, snakemake.output.fields)
+write_netcdf(run.mean, snakemake.output.orifice)
+write_netcdf(run.summary, snakemake.output.pressure)
+print(run.summary, file=log)

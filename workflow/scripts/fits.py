@@ -7,6 +7,6 @@ from silostudy.io import write_netcdf
 from silostudy.reduce.fits import fits_table
 
 sys.stderr = open(snakemake.log[0], "w")
-fits = fits_table(xr.load_dataset(snakemake.input[0]))
+fits = fits_table(xr.load_dataset(snakemake.input[0]), draws=int(snakemake.params.draws))
 write_netcdf(fits, snakemake.output[0])
 print(fits, file=sys.stderr)

@@ -4,10 +4,11 @@ import sys
 import xarray as xr
 
 from silostudy.io import write_netcdf
-from silostudy.reduce.flowrate import FlowRateSettings, flowrate_table
+from silostudy.reduce.flowrate import flowrate_table
+from silostudy.reduce.intervals import FlowingRule
 
 sys.stderr = open(snakemake.log[0], "w")
 runs = [xr.load_dataset(p) for p in snakemake.input]
-table = flowrate_table(runs, FlowRateSettings(**snakemake.params.settings))
+table = flowrate_table(runs, FlowingRule.of(snakemake.params.settings))
 write_netcdf(table, snakemake.output[0])
 print(table, file=sys.stderr)

@@ -70,66 +70,80 @@ def fig3_flow_rate_vs_diameter(flow: xr.Dataset, fits: xr.Dataset, path,
     ins = ax.inset_axes([0.1, 0.55, 0.32, 0.32])
     ok = np.isfinite(fits.Dmin.values)
     if ok.any():
-        ins.errorbar(fits.f[ok], fits.Dmin[ok] / d, yerr=fits.Dmin_stderr[ok] / d, fmt="s", ms=3,
+        dmin = fits.Dmin.values[ok] / d
+        bounds = fits.Dmin_interval.values[ok] / d
+        err = np.abs(np.stack([dmin - bounds[:, 0], bounds[:, 1] - dmin]))
+        ins.errorbar(fits.f[ok], dmin, yerr=np.where(np.isfinite(err), err, 0.0), fmt="s", ms=3,
                      capsize=2, color="k")
         if np.isfinite(float(fits.Dmin_at_f0)):
             ff = np.linspace(0, float(fits.f.max()), 20)
             ins.plot(ff, (float(fits.Dmin_at_f0) + float(fits.Dmin_slope) * ff) / d, "k-", lw=0.8)
-            ins.set_title(f"Dmin(0) = {float(fits.Dmin_at_f0_over_d):.2f} d", fontsize=7)
+            lo, hi = fits.Dmin_at_f0_interval.values / d
+            ins.set_title(f"Dmin(0) = {float(fits.Dmin_at_f0_over_d):.2f} d [{lo:.2f}, {hi:.2f}]",
+                          fontsize=7)
     else:
         note(ins, "no Eq. (1) fit")
     ins.set_xlabel("f (Hz)", fontsize=7)
-    ins.set_ylabel("Dmin / d", fontsize=7)
+    ins.set_ylabel("Dmin / d (95%)", fontsize=7)
     ins.tick_params(labelsize=6)
     return save(fig, path)
 
 
-def _reference_frequency(flow: xr.Dataset, target: float = 1.0) -> float:
-    return float(flow.f.values[np.argmin(np.abs(flow.f.values - target))])
+def _ratio(contrasts: xr.Dataset, D: float, f_ref: float = 1.0):
+    """(1 + c(f), its 95% half-width, the interval methods) at D against f_ref."""
+    sel = contrasts.sel(f_ref=f_ref, D=D)
+    return (1.0 + sel.Q_contrast.values, sel.Q_contrast_ci95.values,
+            sorted(set(sel.Q_contrast_method.values.tolist()) - {"none"}))
 
 
-def fig4_normalised_flow_rate(flow: xr.Dataset, path) -> list:
-    """Fig. 4: Q / Q(f = 1 Hz) versus f for every D, with 95% CIs."""
-    fig, ax = plt.subplots(figsize=(6, 4))
+def _method_note(contrasts: xr.Dataset) -> str:
+    n = int(np.nanmax(contrasts.Q_contrast_n_pairs.values)) if contrasts.sizes["D"] else 0
+    methods = sorted(set(contrasts.Q_contrast_method.values.ravel().tolist()) - {"none"})
+    return (f"95% intervals of the ratio, paired by fill (up to {n} fills; "
+            f"{', '.join(methods) or 'no interval'})")
+
+
+def fig4_normalised_flow_rate(flow: xr.Dataset, contrasts: xr.Dataset, path) -> list:
+    """Fig. 4: Q / Q(f = 1 Hz) versus f for every D, with the paired 95% interval of the ratio."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.3))
     d = float(flow.attrs["grain_diameter"])
-    f_ref = _reference_frequency(flow)
     cmap = plt.get_cmap("viridis")
     nd = flow.sizes["D"]
     for i, D in enumerate(flow.D.values):
-        sel = flow.sel(D=D)
-        q_ref = float(sel.Q.sel(f=f_ref))
+        ratio, err, _ = _ratio(contrasts, D)
         colour = cmap(i / max(nd - 1, 1))
-        ax.errorbar(sel.f, sel.Q / q_ref, yerr=sel.Q_ci95 / q_ref, fmt="o-", capsize=3,
-                    color=colour, label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
-        # runs that clogged for good have no flowing window (Q undefined): mark them at Q = 0
-        if "clogged_fraction" in sel:
-            stuck = sel.f.values[(sel.clogged_fraction.values >= 1.0) & ~np.isfinite(sel.Q.values)]
-            ax.plot(stuck, np.zeros(len(stuck)), "x", color=colour, ms=9, mew=2)
-    if "clogged_fraction" in flow and bool(((flow.clogged_fraction >= 1.0)
-                                            & flow.Q.isnull()).any()):
-        ax.plot([], [], "x", color="0.3", ms=9, mew=2, label="clogged for good (Q = 0)")
+        ax.errorbar(flow.f, ratio, yerr=err, fmt="o-", capsize=3, color=colour,
+                    label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
+        # runs that clogged for good have no flowing part (Q undefined): mark them at Q = 0
+        sel = flow.sel(D=D)
+        stuck = sel.f.values[(sel.clogged_fraction.values >= 1.0) & ~np.isfinite(sel.Q.values)]
+        ax.plot(stuck, np.zeros(len(stuck)), "x", color=colour, ms=9, mew=2)
+    if bool(((flow.clogged_fraction >= 1.0) & flow.Q.isnull()).any()):
+        ax.plot([], [], "x", color="0.3", ms=9, mew=2, label="clogged for good in every fill")
     ax.set_xlabel("rotation frequency f (Hz)")
-    ax.set_ylabel(f"Q / Q(f = {f_ref:g} Hz)")
-    ax.set_title("Fig. 4: normalised flow rate versus rotation frequency")
-    ax.legend(loc="best")
+    ax.set_ylabel("Q / Q(f = 1 Hz)")
+    ax.set_title("Fig. 4: normalised flow rate versus rotation frequency\n"
+                 + _method_note(contrasts), fontsize=9)
+    ax.legend(loc="best", fontsize=7)
     return save(fig, path)
 
 
-def fig5_large_orifices(flow: xr.Dataset, path, diameters=None) -> list:
+def fig5_large_orifices(contrasts: xr.Dataset, path, diameters=None) -> list:
     """Fig. 5: Fig. 4 zoomed, one panel per large orifice, to show the shallow minimum."""
-    d = float(flow.attrs["grain_diameter"])
+    d = float(contrasts.attrs["grain_diameter"])
     if diameters is None:
-        diameters = flow.D.values[-min(4, flow.sizes["D"]):]
-    diameters = _nearest(flow.D.values, diameters)
-    f_ref = _reference_frequency(flow)
-    fig, axes = plt.subplots(1, len(diameters), figsize=(3.0 * len(diameters), 3.2), squeeze=False)
+        diameters = contrasts.D.values[-min(4, contrasts.sizes["D"]):]
+    diameters = _nearest(contrasts.D.values, diameters)
+    fig, axes = plt.subplots(1, len(diameters), figsize=(3.2 * len(diameters), 3.4), squeeze=False)
     for ax, D in zip(axes[0], diameters):
-        sel = flow.sel(D=D)
-        q_ref = float(sel.Q.sel(f=f_ref))
-        ax.errorbar(sel.f, sel.Q / q_ref, yerr=sel.Q_ci95 / q_ref, fmt="o-", capsize=3)
+        ratio, err, _ = _ratio(contrasts, D)
+        ax.errorbar(contrasts.f, ratio, yerr=err, fmt="o-", capsize=3)
         ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.axhline(0.95, color="C3", lw=0.8, ls=":", label="the paper's 5% dip")
         ax.set_title(f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
         ax.set_xlabel("f (Hz)")
-    axes[0][0].set_ylabel(f"Q / Q(f = {f_ref:g} Hz)")
-    fig.suptitle("Fig. 5: normalised flow rate for the large orifices (95% CI)")
+    axes[0][0].set_ylabel("Q / Q(f = 1 Hz)")
+    axes[0][0].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Fig. 5: normalised flow rate for the large orifices; "
+                 + _method_note(contrasts), fontsize=9)
     return save(fig, path)

@@ -1,109 +1,125 @@
-"""Flow rate Q(D, f) from discharged-mass records, over flowing intervals only, with 95% CIs.
+"""Flow rate Q(D, f): one value per replicate, then the ensemble mean with its 95% interval.
 
-Method (batch means): for each run, the record M(t) is cut to its flowing part: after an initial
-transient `skip` (s), before the discharged fraction reaches `max_fraction` (the end of the run,
-when the bed is too shallow to flow steadily), and outside every clog (from the last grain before
-it until the next grain after it, or the end). That part is split into consecutive windows of
-`window` seconds that lie wholly in one flowing stretch; each window gives a rate
-Q_w = Delta M / Delta t. Windows longer than the correlation time of the flow fluctuations are
-nearly independent, so Q is the mean of the Q_w of all windows of all replicates (equal length,
-so equal weights) and its 95% interval is the Student-t interval of that mean,
-t(0.975, n - 1) s / sqrt(n). With fewer than 3 windows the interval is NaN (reported, not
-hidden); with none, Q is NaN.
+A replicate is one fill (its seed) and its discharge. Each run's own flow rate is the mass that
+left over its flowing part divided by the flowing time (silostudy.reduce.intervals.flowing_at:
+after `skip`, before `max_fraction` of the mass has left, outside every clog), i.e. the mean of
+the record-interval rates dM/dt there. A run that flowed less than `min_flowing_time` has none.
+
+The cell Q(D, f) is the mean over the replicates that have a rate. Its 95% interval comes from
+the spread between those replicates whenever there are at least 2 (method `replicates`); with
+a single one, from the within-run series by automated blocking (method `within-run blocking`,
+which covers that fill's rate only, not the spread between fills). Every cell records its
+method and how many replicates it holds; the per-replicate rates stay in the table (dims D, f,
+replicate) so that contrasts and fits can pair runs by fill.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import xarray as xr
-from scipy import stats
+
+from .intervals import (NAN_ESTIMATE, NONE, REPLICATES, WITHIN_RUN, Estimate, FlowingRule,
+                        blocking_interval, clopper_pearson, ensemble, flowing_increments)
 
 
-@dataclass(frozen=True)
-class FlowRateSettings:
-    window: float = 0.1        # s
-    skip: float = 0.1          # s
-    max_fraction: float = 0.8  # of the total mass
+def run_flow_rate(run: xr.Dataset, rule: FlowingRule) -> tuple[Estimate, float]:
+    """(Q of this run with its within-run interval (kg/s), flowing time (s))."""
+    dm, dt = flowing_increments(run, rule)
+    flowing = float(dt.sum())
+    if flowing < rule.min_flowing_time or flowing == 0.0:
+        return NAN_ESTIMATE, flowing
+    return blocking_interval(dm / dt), flowing
 
 
-def flowing_windows(run: xr.Dataset, settings: FlowRateSettings) -> np.ndarray:
-    """Rates (kg/s) of the whole flowing windows of one discharge record."""
-    t = run.time.values
-    m = run.discharged_mass.values
-    total = float(run.attrs["total_mass"])
-    ok = (t >= settings.skip) & (m <= settings.max_fraction * total)
-    for start, end in zip(run.clog_start.values, run.clog_end.values):
-        stop = t[-1] if np.isnan(end) else end
-        ok &= ~((t > start) & (t < stop))
-    rates = []
-    i = 0
-    n = len(t)
-    while i < n:
-        if not ok[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < n and ok[j + 1]:
-            j += 1
-        # stretch [i, j] flows; cut it into whole windows
-        k = i
-        while True:
-            end = np.searchsorted(t, t[k] + settings.window - 1e-12, side="left")
-            if end > j:
-                break
-            rates.append((m[end] - m[k]) / (t[end] - t[k]))
-            k = end
-        i = j + 1
-    return np.asarray(rates, dtype=float)
+def clogged_for_good(run: xr.Dataset) -> bool:
+    """The run's last clog held until the run ended."""
+    end = run.clog_end.values
+    return bool(len(end) and np.isnan(end[-1]))
 
 
-def flow_rate(runs: list[xr.Dataset], settings: FlowRateSettings = FlowRateSettings()) -> dict:
-    """Q (kg/s) with 95% CI from replicate runs of one (D, f)."""
-    windows = np.concatenate([flowing_windows(r, settings) for r in runs]) if runs else np.array([])
-    n = len(windows)
-    q = float(windows.mean()) if n else np.nan
-    if n >= 3:
-        half = float(stats.t.ppf(0.975, n - 1) * windows.std(ddof=1) / np.sqrt(n))
-    else:
-        half = np.nan
-    clogged = [r.attrs.get("status") == "clogged" for r in runs]
-    return {"Q": q, "Q_ci95": half, "n_windows": n,
-            "clogged_fraction": float(np.mean(clogged)) if runs else np.nan,
-            "n_runs": len(runs)}
+def _grid(runs: list[xr.Dataset]):
+    diameters = sorted({float(r.attrs["orifice_diameter"]) for r in runs})
+    freqs = sorted({float(r.attrs["rotation_frequency"]) for r in runs})
+    seeds = sorted({int(r.attrs.get("seed", -1)) for r in runs})
+    return diameters, freqs, seeds
 
 
-def flowrate_table(runs: list[xr.Dataset], settings: FlowRateSettings = FlowRateSettings()
-                   ) -> xr.Dataset:
-    """flowrate.nc: Q on the (D, f) grid from every run (grouped by their attributes)."""
-    groups: dict[tuple[float, float], list[xr.Dataset]] = {}
+def flowrate_table(runs: list[xr.Dataset], rule: FlowingRule = FlowingRule()) -> xr.Dataset:
+    """flowrate.nc from every discharge record of a study (grouped by D, f and fill seed)."""
+    if not runs:
+        raise ValueError("flowrate_table: no discharge records")
+    diameters, freqs, seeds = _grid(runs)
+    shape3 = (len(diameters), len(freqs), len(seeds))
+    q_run = np.full(shape3, np.nan)
+    q_run_ci = np.full(shape3, np.nan)
+    flowing = np.full(shape3, np.nan)
+    clogged = np.full(shape3, np.nan)
+    within: dict[tuple[int, int, int], Estimate] = {}
     for r in runs:
-        key = (float(r.attrs["orifice_diameter"]), float(r.attrs["rotation_frequency"]))
-        groups.setdefault(key, []).append(r)
-    diameters = sorted({k[0] for k in groups})
-    freqs = sorted({k[1] for k in groups})
-    shape = (len(diameters), len(freqs))
-    out = {k: np.full(shape, np.nan) for k in ("Q", "Q_ci95", "n_windows", "clogged_fraction",
-                                              "n_runs")}
-    for (d, f), rs in groups.items():
-        res = flow_rate(rs, settings)
-        i, j = diameters.index(d), freqs.index(f)
-        for k, v in res.items():
-            out[k][i, j] = v
-    grain_mass = float(runs[0].attrs["total_mass"]) / int(runs[0].attrs["n_grains"]) if runs else np.nan
-    dims = ("D", "f")
+        key = (diameters.index(float(r.attrs["orifice_diameter"])),
+               freqs.index(float(r.attrs["rotation_frequency"])),
+               seeds.index(int(r.attrs.get("seed", -1))))
+        if key in within:
+            raise ValueError(f"two discharge records for D = {diameters[key[0]]} m, "
+                             f"f = {freqs[key[1]]} Hz, seed {seeds[key[2]]}")
+        est, t_flow = run_flow_rate(r, rule)
+        within[key] = est
+        q_run[key], q_run_ci[key], flowing[key] = est.value, est.half_width, t_flow
+        clogged[key] = float(clogged_for_good(r))
+    shape = shape3[:2]
+    q = np.full(shape, np.nan)
+    q_ci = np.full(shape, np.nan)
+    method = np.full(shape, NONE, dtype=object)
+    n_rep = np.zeros(shape)
+    n_runs = np.zeros(shape)
+    frac, frac_lo, frac_hi = (np.full(shape, np.nan) for _ in range(3))
+    for i in range(shape[0]):
+        for j in range(shape[1]):
+            present = np.isfinite(clogged[i, j])
+            n_runs[i, j] = present.sum()
+            if not present.any():
+                continue
+            est = ensemble(q_run[i, j], [within.get((i, j, k), NAN_ESTIMATE)
+                                         for k in range(len(seeds))])
+            q[i, j], q_ci[i, j], method[i, j] = est.value, est.half_width, est.method
+            n_rep[i, j] = np.isfinite(q_run[i, j]).sum()
+            k = int(np.nansum(clogged[i, j]))
+            frac[i, j] = k / n_runs[i, j]
+            frac_lo[i, j], frac_hi[i, j] = clopper_pearson(k, int(n_runs[i, j]))
+    first = runs[0]
+    grain_mass = float(first.attrs["total_mass"]) / int(first.attrs["n_grains"])
+    dims, dims3 = ("D", "f"), ("D", "f", "replicate")
+    kg_s = {"units": "kg s-1"}
     ds = xr.Dataset(
-        {"Q": (dims, out["Q"], {"units": "kg s-1", "long_name": "mean flow rate over flowing windows"}),
-         "Q_ci95": (dims, out["Q_ci95"], {"units": "kg s-1", "long_name": "half width of the 95% CI of Q"}),
-         "Q_grains": (dims, out["Q"] / grain_mass, {"units": "s-1", "long_name": "flow rate in grains per second"}),
-         "Q_grains_ci95": (dims, out["Q_ci95"] / grain_mass, {"units": "s-1"}),
-         "n_windows": (dims, out["n_windows"], {"units": "1", "long_name": "flowing windows averaged"}),
-         "clogged_fraction": (dims, out["clogged_fraction"], {"units": "1", "long_name": "fraction of runs that ended clogged"}),
-         "n_runs": (dims, out["n_runs"], {"units": "1"})},
+        {"Q": (dims, q, {**kg_s, "long_name": "flow rate: mean over replicates of each run's "
+                                              "rate over its flowing part"}),
+         "Q_ci95": (dims, q_ci, {**kg_s, "long_name": "half-width of the 95% interval of Q"}),
+         "Q_method": (dims, method.astype(str),
+                      {"long_name": f"interval method: '{REPLICATES}' (spread between fills), "
+                                    f"'{WITHIN_RUN}' (one run; covers that fill only), "
+                                    f"'{NONE}'"}),
+         "Q_grains": (dims, q / grain_mass, {"units": "s-1", "long_name": "Q in grains per second"}),
+         "Q_grains_ci95": (dims, q_ci / grain_mass, {"units": "s-1"}),
+         "n_replicates": (dims, n_rep, {"units": "1", "long_name": "replicates with a flow rate"}),
+         "n_runs": (dims, n_runs, {"units": "1", "long_name": "replicates run"}),
+         "clogged_fraction": (dims, frac, {"units": "1", "long_name": "fraction of runs clogged "
+                                                                     "for good at their end"}),
+         "clogged_fraction_low": (dims, frac_lo, {"units": "1", "long_name": "Clopper-Pearson 95%"}),
+         "clogged_fraction_high": (dims, frac_hi, {"units": "1", "long_name": "Clopper-Pearson 95%"}),
+         "Q_run": (dims3, q_run, {**kg_s, "long_name": "flow rate of each run (one fill each)"}),
+         "Q_run_ci95": (dims3, q_run_ci, {**kg_s, "long_name": "within-run 95% half-width "
+                                                               "(automated blocking)"}),
+         "flowing_time": (dims3, flowing, {"units": "s", "long_name": "flowing time of the run"}),
+         "clogged_run": (dims3, clogged, {"units": "1", "long_name": "1: clogged for good, "
+                                                                     "0: not, NaN: not run"})},
         coords={"D": ("D", np.array(diameters), {"units": "m", "long_name": "orifice diameter"}),
-                "f": ("f", np.array(freqs), {"units": "Hz", "long_name": "bottom rotation frequency"})},
-        attrs={"method": "batch means over flowing windows; see silostudy.reduce.flowrate",
-               "window": settings.window, "skip": settings.skip,
-               "max_fraction": settings.max_fraction, "grain_mass": grain_mass,
-               "grain_diameter": float(runs[0].attrs["grain_diameter"]) if runs else np.nan})
+                "f": ("f", np.array(freqs), {"units": "Hz",
+                                             "long_name": "bottom rotation frequency"}),
+                "replicate": ("replicate", np.array(seeds),
+                              {"units": "1", "long_name": "fill seed of the replicate"})},
+        attrs={"method": "per-run rate over the flowing part; replicate mean with a t interval "
+                         "between fills (>= 2), else within-run automated blocking; see "
+                         "silostudy.reduce.flowrate",
+               "skip": rule.skip, "max_fraction": rule.max_fraction,
+               "min_flowing_time": rule.min_flowing_time, "grain_mass": grain_mass,
+               "grain_diameter": float(first.attrs["grain_diameter"])})
     return ds

@@ -35,7 +35,7 @@ def _axis(da: xr.DataArray) -> list[str]:
     """Coordinate labels: D in mm, f in Hz, anything else as is."""
     if da.name == "D":
         return [f"{v * 1e3:g} mm" for v in da.values]
-    if da.name == "f":
+    if da.name in ("f", "f_ref"):
         return [f"{v:g} Hz" for v in da.values]
     return [str(v) for v in da.values]
 
@@ -56,23 +56,73 @@ def _error_of(ds: xr.Dataset, name: str):
     return None
 
 
+def _head(title: str) -> str:
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+            f"</title><style>{STYLE}</style></head><body><h2>{html.escape(title)}</h2>")
+
+
+def _grid(ds: xr.Dataset, da: xr.DataArray, err, caption: str) -> str:
+    """A 2-D variable as a table: rows its first dimension, columns its second."""
+    rows, cols = da.dims
+    parts = [f"<table><caption>{caption}</caption><tr><th>{rows} \\ {cols}</th>"]
+    parts += [f"<th>{c}</th>" for c in _axis(ds[cols])]
+    parts.append("</tr>")
+    for i, r in enumerate(_axis(ds[rows])):
+        cells = [_fmt(da.values[i, j], None if err is None else err.values[i, j])
+                 for j in range(da.shape[1])]
+        parts.append(f"<tr><th>{r}</th>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    parts.append("</table>")
+    return "".join(parts)
+
+
+VERDICT_COLOUR = {"reproduced": "#cfe8cf", "contradicted": "#f4cccc", "not resolved": "#eeeeee"}
+
+
+def findings_html(ds: xr.Dataset, title: str = "findings") -> str:
+    """tables/findings.nc as a page: one row per claim, the verdict coloured."""
+    parts = [_head(title), "<table><tr>"]
+    heads = ("claim", "verdict", "statistic", "value [95% interval]", "fills", "interval",
+             "rule", "detail")
+    parts += [f"<th>{h}</th>" for h in heads]
+    parts.append("</tr>")
+    for k in range(ds.sizes["claim"]):
+        r = ds.isel(claim=k)
+        verdict = str(r.verdict.values)
+        value = float(r.value)
+        interval = (f"{value:.4g} [{float(r.ci95_low):.4g}, {float(r.ci95_high):.4g}]"
+                    if np.isfinite(value) else "–")
+        flag = " (rests on a run beyond the accuracy limit)" if int(r.beyond_accuracy) else ""
+        cells = [f"{int(r.claim)}. {html.escape(str(r.claim_text.values))}",
+                 f"<b>{html.escape(verdict)}</b>{html.escape(flag)}",
+                 html.escape(str(r.statistic.values)), interval, str(int(r.n_fills)),
+                 html.escape(str(r.interval_method.values)), html.escape(str(r.rule.values)),
+                 html.escape(str(r.detail.values)).replace("; ", "<br>")]
+        colour = VERDICT_COLOUR.get(verdict, "#ffffff")
+        parts.append(f"<tr style='background:{colour}'>" + "".join(
+            f"<td style='text-align:left;vertical-align:top'>{c}</td>" for c in cells) + "</tr>")
+    parts.append("</table>")
+    parts += [f"<p>{html.escape(str(k))}: {html.escape(str(v))}</p>" for k, v in ds.attrs.items()]
+    parts.append("</body></html>")
+    return "".join(parts)
+
+
 def dataset_html(ds: xr.Dataset, title: str) -> str:
     """The whole dataset as an HTML page."""
-    shown = [n for n in ds.data_vars if not n.endswith(ERRORS) and ds[n].ndim <= 2]
-    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
-             f"</title><style>{STYLE}</style></head><body><h2>{html.escape(title)}</h2>"]
-    grids = [n for n in shown if ds[n].ndim == 2]
-    for name in grids:
+    # 3-D variables over (D, f) and one more axis (f_ref, replicate) become one grid per value
+    shown = [n for n in ds.data_vars if not n.endswith(ERRORS) and (ds[n].ndim <= 2 or (
+        ds[n].ndim == 3 and {"D", "f"} <= set(ds[n].dims)))]
+    parts = [_head(title)]
+    for name in [n for n in shown if ds[n].ndim >= 2]:
         da, err = ds[name], _error_of(ds, name)
-        rows, cols = da.dims
-        parts.append(f"<table><caption>{_label(ds, name)}</caption><tr><th>{rows} \\ {cols}</th>")
-        parts += [f"<th>{c}</th>" for c in _axis(ds[cols])]
-        parts.append("</tr>")
-        for i, r in enumerate(_axis(ds[rows])):
-            cells = [_fmt(da.values[i, j], None if err is None else err.values[i, j])
-                     for j in range(da.shape[1])]
-            parts.append(f"<tr><th>{r}</th>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-        parts.append("</table>")
+        if da.ndim == 2:
+            parts.append(_grid(ds, da, err, _label(ds, name)))
+            continue
+        lead = next(d for d in da.dims if d not in ("D", "f"))
+        da = da.transpose(lead, "D", "f")
+        err = None if err is None else err.transpose(lead, "D", "f")
+        for k, value in enumerate(_axis(ds[lead])):
+            parts.append(_grid(ds, da[k], None if err is None else err[k],
+                               f"{_label(ds, name)} at {lead} = {html.escape(value)}"))
     for dim in sorted({ds[n].dims[0] for n in shown if ds[n].ndim == 1}):
         names = [n for n in shown if ds[n].dims == (dim,)]
         parts.append(f"<table><caption>per {dim}</caption><tr><th>{dim}</th>")
@@ -106,6 +156,7 @@ def write_table_html(table: str | Path, out: str | Path) -> Path:
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".partial")
-    tmp.write_text(dataset_html(ds, Path(table).stem), encoding="utf-8")
+    render = findings_html if "verdict" in ds else dataset_html
+    tmp.write_text(render(ds, Path(table).stem), encoding="utf-8")
     tmp.replace(out)
     return out

@@ -56,6 +56,22 @@ properties:
       record_interval: {type: number, exclusiveMinimum: 0, description: "s between M(t) records, > 0 (default 1e-3)"}
       sink_depth: {type: number, exclusiveMinimum: 0, description: "m below the orifice where grains are removed, > 0 (default 3 d)"}
       clog_time: {type: number, exclusiveMinimum: 0, description: "s without a grain leaving that counts as a clog, > 0"}
+      stand_in:
+        type: object
+        additionalProperties: false
+        required: [C, alpha1, alpha2]
+        description: >
+          replaces the simulation of every discharge by a synthetic M(t) of known statistics
+          (silostudy.synthetic): Q = C (1 - alpha1 exp(-D/alpha2)) D^2.5 (1 + frequency_slope f),
+          for testing the workflow's statistics in seconds; the fills are still simulated
+        properties:
+          C: {type: number, exclusiveMinimum: 0, description: "kg s-1 m-5/2, > 0"}
+          alpha1: {type: number, minimum: 0, description: ">= 0"}
+          alpha2: {type: number, exclusiveMinimum: 0, description: "m, > 0"}
+          frequency_slope: {type: number, description: "Hz-1: relative change of Q per Hz"}
+          correlation_time: {type: number, exclusiveMinimum: 0, description: "s, > 0 (default 0.01)"}
+          amplitude: {type: number, minimum: 0, description: ">= 0: relative size of the rate fluctuations (default 0.3)"}
+          fill_spread: {type: number, minimum: 0, description: ">= 0: relative standard deviation of Q between fills (default 0.01)"}
       snapshots:
         type: object
         additionalProperties: false
@@ -72,20 +88,48 @@ properties:
     properties:
       diameters: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: "orifice diameters D in m, each > 0"}
       frequencies: {type: array, items: {type: number, minimum: 0}, minItems: 1, description: "bottom rotation frequencies f in Hz, each >= 0"}
-      replicates: {type: integer, minimum: 1, description: ">= 1 and at most the number of fill seeds"}
+      replicates: {type: integer, minimum: 1, description: ">= 1 and at most the number of fill seeds (not with a precision block: it sets the replicates)"}
       snapshot_runs:
         description: "runs whose discharges also write snapshots for coarse-graining: 'all', or a list of [D, f] pairs (m, Hz)"
         oneOf:
           - {const: all}
           - type: array
             items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
+  precision:
+    type: object
+    additionalProperties: false
+    required: [pilot_replicates, max_replicates, budget_core_hours, targets]
+    description: >
+      replicates added until the answer is resolved (silostudy.plan): pilot replicates of every
+      run first, then Stein's two-stage rule per target, capped by max_replicates and the budget
+    properties:
+      pilot_replicates: {type: integer, minimum: 3, description: ">= 3 fills of every run in the first stage"}
+      max_replicates: {type: integer, minimum: 3, description: ">= pilot_replicates and at most the number of fill seeds"}
+      budget_core_hours: {type: number, exclusiveMinimum: 0, description: "core-hours, > 0, for the whole study, the pilot included"}
+      targets:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [quantity, D, f, half_width]
+          properties:
+            quantity: {enum: [Q, Q_contrast, kinetic_pressure, kinetic_pressure_contrast], description: "Q, kinetic_pressure (half-width relative to the value), Q_contrast, kinetic_pressure_contrast (X(f) / X(f_ref) - 1)"}
+            D: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: "orifice diameters in m, each one of sweep.diameters"}
+            f: {type: array, items: {type: number, minimum: 0}, minItems: 1, description: "frequencies in Hz, each one of sweep.frequencies"}
+            f_ref: {type: number, minimum: 0, description: "Hz, one of sweep.frequencies (contrasts only)"}
+            half_width: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "(0, 1): the 95% half-width to reach"}
+  fits:
+    type: object
+    additionalProperties: false
+    properties:
+      bootstrap_draws: {type: integer, minimum: 0, description: ">= 0 resamplings of whole replicates for the intervals of Eq. (1) and Dmin (default 400)"}
   flowrate:
     type: object
     additionalProperties: false
     properties:
-      window: {type: number, exclusiveMinimum: 0, description: "s, > 0: length of the windows for the CI"}
       skip: {type: number, minimum: 0, description: "s, >= 0: initial transient left out"}
-      max_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]: windows end once this fraction of the mass has left"}
+      max_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]: the flowing part ends once this fraction of the mass has left"}
+      min_flowing_time: {type: number, exclusiveMinimum: 0, description: "s, > 0: a run that flows less has no flow rate of its own (default 0.1)"}
   figures:
     type: object
     additionalProperties: true

@@ -36,6 +36,7 @@ class Study:
     sink_depth: float
     clog_time: float
     snapshots: dict
+    stand_in: dict | None = None
 
     @property
     def radius(self) -> float:
@@ -97,6 +98,11 @@ def study_from_dict(doc: dict) -> Study:
     if reps > len(fill["seeds"]):
         raise ConfigError(f"key 'sweep.replicates': {reps}; allowed: at most the number of "
                           f"fill.seeds ({len(fill['seeds'])})")
+    if "precision" in doc:
+        _check_precision(doc["precision"], sweep, len(fill["seeds"]))
+    if "stand_in" in dis and sweep.get("snapshot_runs"):
+        raise ConfigError("key 'discharge.stand_in': a stand-in writes no snapshots; allowed: "
+                          "only with sweep.snapshot_runs: []")
     study = Study(
         doc=doc, material=material, diameter=d, count=int(doc["grains"]["count"]),
         silo_radius=rc, silo_height=float(doc["silo"]["height"]),
@@ -110,9 +116,44 @@ def study_from_dict(doc: dict) -> Study:
         record_interval=float(dis.get("record_interval", 1e-3)),
         sink_depth=float(dis.get("sink_depth", 3 * d)),
         clog_time=float(dis.get("clog_time", 0.5)),
-        snapshots=dict(dis.get("snapshots", {})))
+        snapshots=dict(dis.get("snapshots", {})), stand_in=dis.get("stand_in"))
     check_time_step(study.time_step, study.collision_time(), material.restitution)
     return study
+
+
+def _check_precision(p: dict, sweep: dict, seeds: int) -> None:
+    """Cross-checks of the precision block against the sweep and the seeds."""
+    if "replicates" in sweep:
+        raise ConfigError("key 'sweep.replicates': not with a precision block; allowed: leave it "
+                          "out (precision.pilot_replicates and the plan set the replicates)")
+    if p["max_replicates"] < p["pilot_replicates"]:
+        raise ConfigError(f"key 'precision.max_replicates': {p['max_replicates']}; allowed: >= "
+                          f"precision.pilot_replicates ({p['pilot_replicates']})")
+    if p["max_replicates"] > seeds:
+        raise ConfigError(f"key 'precision.max_replicates': {p['max_replicates']}; allowed: at "
+                          f"most the number of fill.seeds ({seeds}): a replicate is its own fill")
+    diameters = [float(D) for D in sweep["diameters"]]
+    freqs = [float(f) for f in sweep["frequencies"]]
+    snaps = sweep.get("snapshot_runs", [])
+    for k, t in enumerate(p["targets"]):
+        key = f"precision.targets.{k}"
+        for D in t["D"]:
+            if float(D) not in diameters:
+                raise ConfigError(f"key '{key}.D': {D}; allowed: one of sweep.diameters {diameters}")
+        for f in t["f"] + ([t["f_ref"]] if "f_ref" in t else []):
+            if float(f) not in freqs:
+                raise ConfigError(f"key '{key}.f': {f}; allowed: one of sweep.frequencies {freqs}")
+        if t["quantity"].endswith("_contrast") and "f_ref" not in t:
+            raise ConfigError(f"key '{key}.f_ref': required for a contrast; allowed: one of "
+                              f"sweep.frequencies {freqs}")
+        if t["quantity"].startswith("kinetic_pressure") and snaps != "all":
+            pairs = {(float(D), float(f)) for D, f in snaps}
+            need = [(float(D), float(f)) for D in t["D"]
+                    for f in t["f"] + ([t["f_ref"]] if "f_ref" in t else [])]
+            missing = [x for x in need if x not in pairs]
+            if missing:
+                raise ConfigError(f"key '{key}': <p_k> needs snapshot runs; allowed: (D, f) in "
+                                  f"sweep.snapshot_runs, missing {missing}")
 
 
 def load_study(path: str | Path) -> Study:
@@ -131,6 +172,11 @@ def describe_study(doc: dict) -> str:
     if rate is None:
         rate, source = REFERENCE_RATE, "the reference figure in silostudy.bench"
     hours = s.count * steps / rate / 3600.0
+    precision = doc.get("precision")
+    if precision:
+        per_rep = len(sweep["diameters"]) * len(sweep["frequencies"])
+        runs = per_rep * precision["pilot_replicates"]
+        worst = min(per_rep * precision["max_replicates"] * hours, precision["budget_core_hours"])
     lines = [
         f"study '{doc['study']}' OK: N = {s.count} grains of d = {s.diameter * 1e3:.2f} mm, "
         f"silo Rc = {s.silo_radius * 1e3:.1f} mm (Rc/d = {s.silo_radius / s.diameter:.1f}), "
@@ -143,4 +189,10 @@ def describe_study(doc: dict) -> str:
         f"estimated cost of one run at {rate:.3g} particle-steps/s per core ({source}): "
         f"{hours:.3g} core-hours; whole sweep {hours * runs:.3g} core-hours",
     ]
+    if precision:
+        lines.append(
+            f"precision: pilot {precision['pilot_replicates']} fills x {per_rep} runs = "
+            f"{hours * runs:.3g} core-hours (upper bound); worst case {worst:.3g} core-hours "
+            f"({precision['max_replicates']} fills of every run, capped by the budget of "
+            f"{precision['budget_core_hours']:g}); {len(precision['targets'])} targets")
     return "\n".join(lines)

@@ -183,6 +183,8 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     out.mkdir(parents=True, exist_ok=True)
     _set_threads(study)
     filled = _load_fill(study, Path(fill_path))
+    if study.stand_in:
+        return _stand_in(study, filled, diameter, frequency, out)
     omega = 2.0 * math.pi * frequency
     # the bottom moves at omega r: the fastest impacts may be faster than free fall
     rim_speed = omega * study.silo_radius
@@ -256,6 +258,33 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     write_netcdf(ds, out / "discharge.nc")
     ckpt.done()
     progress.update(engine.time, f"status {status}", force=True)
+    return ds
+
+
+def _stand_in(study: Study, filled: xr.Dataset, diameter: float, frequency: float,
+              out: Path) -> xr.Dataset:
+    """discharge.nc from silostudy.synthetic instead of a simulation (discharge.stand_in)."""
+    from ..reduce.fits import eq1
+    from ..synthetic import synthetic_discharge
+    p = study.stand_in
+    q = float(eq1(diameter, p["C"], p["alpha1"], p["alpha2"])) * (
+        1.0 + p.get("frequency_slope", 0.0) * frequency)
+    seed = int(filled.attrs.get("seed", 0))
+    ds = synthetic_discharge(
+        max(q, 1e-12), study.duration, seed=seed,
+        record_interval=study.record_interval, grain_mass=study.grain_mass,
+        n_grains=study.count, correlation_time=p.get("correlation_time", 0.01),
+        amplitude=p.get("amplitude", 0.3), fill_spread=p.get("fill_spread", 0.01),
+        orifice_diameter=diameter, rotation_frequency=frequency, clog_time=study.clog_time,
+        stop_fraction=study.stop_fraction)
+    synthetic = ds.attrs["synthetic"]
+    ds.attrs = _attrs(study, status=ds.attrs["status"], orifice_diameter=diameter,
+                      rotation_frequency=frequency, seed=seed, total_mass=ds.attrs["total_mass"],
+                      clogs=int(ds.sizes["clog"]), record_interval=study.record_interval,
+                      duration=study.duration, discharge_hash=study.discharge_hash(),
+                      steps=0, max_overlap=0.0, neighbour_rebuilds=0, particle_steps=0,
+                      stand_in=synthetic, true_flow_rate=q)
+    write_netcdf(ds, out / "discharge.nc")
     return ds
 
 

@@ -1,1 +1,0 @@
-../../src/silostudy/schemas/study.schema.yaml
