@@ -111,8 +111,10 @@ def test_flowing_rule_skips_the_transient_the_tail_and_the_clogs():
 
 def test_stein_rule_and_clopper_pearson():
     # t(0.975, 2) = 4.303: s = 0.1, h = 0.05 -> (4.303 * 2)^2 = 74.1 -> 75
-    assert stein_total(0.1, 3, 0.05) == 75
+    assert stein_total(0.1, 3, 0.05, sigma_quantile=None) == 75
     assert stein_total(0.01, 3, 0.05) == 3
+    # planned with the 65% upper bound of sigma: sqrt(2 / chi2_0.35(2)) = 1.522
+    assert stein_total(0.1, 3, 0.05) == int(np.ceil((4.303 * 2 * 1.522) ** 2))
     lo, hi = clopper_pearson(4, 4)
     assert hi == 1.0 and lo == pytest.approx(0.025 ** 0.25, rel=1e-6)
     lo, hi = clopper_pearson(0, 10)

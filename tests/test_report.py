@@ -17,7 +17,9 @@ CATEGORIES = {
     "Flow rate": "figures/fig[2-5]_*.png",
     "Coarse-grained fields": "figures/fig[6-9]_*.png figures/fig1[01]_*.png",
     "Movies": "movies/*.html",
-    "Tables": "tables/*.html",
+    "Tables": ("tables/flowrate.html tables/fits.html tables/contrasts.html "
+               "tables/precision.html tables/kinetic_pressure.html"),
+    "Findings": "tables/findings.html",
 }
 
 CLICK_LINK = """(t => { const a = Array.from(document.querySelectorAll("a"))
@@ -87,7 +89,8 @@ def test_report_is_self_contained_with_every_result(smoke_study, report):
     assert 'src="http' not in text and "src='http" not in text
     expected = expected_results(smoke_study)
     assert len(expected["Flow rate"]) == 4 and len(expected["Coarse-grained fields"]) == 6
-    assert len(expected["Movies"]) == 1 and len(expected["Tables"]) == 3
+    assert len(expected["Movies"]) == 1 and len(expected["Tables"]) == 5
+    assert len(expected["Findings"]) == 1
     for paths in expected.values():
         for path in paths:
             assert f'"{path}": {{' in text, f"{path} missing from the report"

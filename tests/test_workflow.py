@@ -64,7 +64,8 @@ def test_smoke_study_movie_and_table_pages(smoke_study):
     assert sorted(p.name for p in (study / "movies").iterdir()) == [
         "D26mm_f1Hz_r0.gif", "D26mm_f1Hz_r0.html"]
     assert sorted(p.name for p in (study / "tables").glob("*.html")) == [
-        "fits.html", "flowrate.html", "kinetic_pressure.html"]
+        "contrasts.html", "findings.html", "fits.html", "flowrate.html", "kinetic_pressure.html",
+        "precision.html"]
     assert "Hz" in (study / "tables/flowrate.html").read_text()
 
 

@@ -96,10 +96,14 @@ def _per_replicate(table: xr.Dataset, var: str, D: float, f: float) -> np.ndarra
 
 
 def _contrast(table, var, D, f, f_ref, kind="ratio") -> Estimate:
+    """Paired contrast from per-replicate values; with one fill, from the within-run intervals
+    (`var`_ci95) when the table has them (shown, but never deciding)."""
     if f_ref not in table.f.values or f not in table.f.values:
         return NAN_ESTIMATE
+    w = f"{var}_ci95"
+    within = (lambda g: _per_replicate(table, w, D, g)) if w in table else (lambda g: None)
     return contrast_of(_per_replicate(table, var, D, f), _per_replicate(table, var, D, f_ref),
-                       kind=kind)
+                       within(f), within(f_ref), kind=kind)
 
 
 # ----------------------------------------------------------------------------------- claims
@@ -200,8 +204,11 @@ def _minimum_rule(name: str, depth: float) -> str:
 
 
 def claim3(flow: xr.Dataset, d: float) -> Finding:
-    rule = f"per D > {SMALL_ORIFICE} d, " + _minimum_rule("Q", DIP_DEPTH)
-    large = [D for D in flow.D.values if D / d > SMALL_ORIFICE]
+    rule = (f"per D > {SMALL_ORIFICE} d that flows at f = 0 (those clogged for good there have no "
+            "Q(0): claim 1), " + _minimum_rule("Q", DIP_DEPTH))
+    flows_at_0 = (lambda D: 0.0 in flow.f.values
+                  and np.isfinite(flow.Q_run.sel(D=D, f=0.0).values).any())
+    large = [D for D in flow.D.values if D / d > SMALL_ORIFICE and flows_at_0(D)]
     verdicts, parts, stats = [], [], []
     for D in large:
         v, c1, text = _minimum(flow, "Q_run", D, list(flow.f.values), DIP_DEPTH, "Q")

@@ -18,6 +18,7 @@ parameters: no fake curve.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import xarray as xr
@@ -149,11 +150,9 @@ def _draws(flow: xr.Dataset, draws: int, seed: int):
     if len(reps) >= 2:
         idx = bootstrap_indices(len(reps), draws, seed)
         sub = q_run[:, :, reps]
-        with np.errstate(invalid="ignore"):
-            import warnings
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                out = np.stack([np.nanmean(sub[:, :, k], axis=2) for k in idx])
+        with warnings.catch_warnings():   # a cell whose draws all clogged is NaN, silently
+            warnings.simplefilter("ignore", RuntimeWarning)
+            out = np.stack([np.nanmean(sub[:, :, k], axis=2) for k in idx])
         return out, BOOTSTRAP
     rng = np.random.default_rng(seed)
     q = flow.Q.values
@@ -182,7 +181,9 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
         samples, method = _draws(flow, draws, seed)
         for b in range(draws):
             boot_p[b], boot_dmin[b], _ = _fit_all(D, freqs, samples[b], sigma, d)
-    boot_sd = np.nanstd(boot_dmin, axis=0) if draws > 1 else np.full(nf, np.nan)
+    with warnings.catch_warnings():       # f without a fit in any draw: NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        boot_sd = np.nanstd(boot_dmin, axis=0) if draws > 1 else np.full(nf, np.nan)
     weights = boot_sd if np.all(np.isfinite(boot_sd[freqs > 0]) & (boot_sd[freqs > 0] > 0)) \
         else None
     line = _line(freqs, dmin, weights if weights is not None else

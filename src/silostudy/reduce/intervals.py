@@ -203,11 +203,26 @@ def paired_contrast(num, den) -> Estimate:
     return replicate_interval(a[ok] / b[ok] - 1.0)
 
 
-def stein_total(s: float, n0: int, half_width: float) -> int:
+#: the plan uses the one-sided 65% upper confidence bound of sigma from the pilot (see below)
+SIGMA_QUANTILE = 0.35
+
+
+def stein_total(s: float, n0: int, half_width: float,
+                sigma_quantile: float | None = SIGMA_QUANTILE) -> int:
     """Stein's two-stage rule: replicates in all so that the 95% half-width is `half_width`,
-    from the standard deviation `s` of n0 pilot replicates: max(n0, ceil((t s / h)^2))."""
-    if not (np.isfinite(s) and half_width > 0):
+    from the standard deviation `s` of n0 pilot replicates: max(n0, ceil((t s' / h)^2)).
+
+    Stein's fixed-width interval (t(n0 - 1) s / sqrt(n)) has exactly that width. The tables,
+    however, recompute the interval from all n replicates (t(n - 1) s_n / sqrt(n)), which then
+    reaches h in only 80-87% of cases (n0 = 3-6). With `sigma_quantile` q, s' is the upper bound
+    of sigma at confidence 1 - q, s sqrt((n0 - 1) / chi2_q(n0 - 1)): with q = 0.35 the recomputed
+    interval reaches h in 93% of cases (4000 trials each for n0 = 3, 4, 6; tests/test_plan.py
+    checks >= 90% through the plan). q = None gives Stein's own rule.
+    """
+    if not (np.isfinite(s) and half_width > 0) or n0 < 2:
         return n0
+    if sigma_quantile is not None:
+        s = s * math.sqrt((n0 - 1) / stats.chi2.ppf(sigma_quantile, n0 - 1))
     return max(n0, int(math.ceil((t95(n0) * s / half_width) ** 2)))
 
 

@@ -72,6 +72,7 @@ properties:
           correlation_time: {type: number, exclusiveMinimum: 0, description: "s, > 0 (default 0.01)"}
           amplitude: {type: number, minimum: 0, description: ">= 0: relative size of the rate fluctuations (default 0.3)"}
           fill_spread: {type: number, minimum: 0, description: ">= 0: relative standard deviation of Q between fills (default 0.01)"}
+          grains: {type: integer, minimum: 1, description: ">= 1 grains in the synthetic silo (default 1e6: it does not empty)"}
       snapshots:
         type: object
         additionalProperties: false

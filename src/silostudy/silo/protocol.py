@@ -273,7 +273,7 @@ def _stand_in(study: Study, filled: xr.Dataset, diameter: float, frequency: floa
     ds = synthetic_discharge(
         max(q, 1e-12), study.duration, seed=seed,
         record_interval=study.record_interval, grain_mass=study.grain_mass,
-        n_grains=study.count, correlation_time=p.get("correlation_time", 0.01),
+        n_grains=int(p.get("grains", 10 ** 6)), correlation_time=p.get("correlation_time", 0.01),
         amplitude=p.get("amplitude", 0.3), fill_spread=p.get("fill_spread", 0.01),
         orifice_diameter=diameter, rotation_frequency=frequency, clog_time=study.clog_time,
         stop_fraction=study.stop_fraction)

@@ -1,0 +1,77 @@
+"""Verdicts of the findings table on synthetic studies with a known answer (silostudy.synthetic
+records through the real reducers: flowrate -> fits -> findings)."""
+import numpy as np
+import pytest
+
+from silostudy.reduce.fits import eq1, fits_table
+from silostudy.reduce.findings import CONTRADICTED, REPRODUCED, UNRESOLVED, findings_table
+from silostudy.reduce.flowrate import flowrate_table
+from silostudy.reduce.intervals import FlowingRule
+from silostudy.synthetic import synthetic_discharge
+
+d = 5.8e-3
+SIZES = [2.07 * d, 2.5 * d, 2.9 * d, 3.45 * d, 6.2 * d, 7.9 * d]
+FREQS = [0.0, 0.3, 1.0]
+RULE = FlowingRule(skip=0.2, max_fraction=0.9)
+
+
+def study(fills, dip=0.0, small_rise=0.2, noise=0.3, alpha1=(9.0, 4.0), spread=0.01):
+    """Runs of a synthetic study: Eq. (1) with alpha2 = 4 mm and alpha1 falling linearly in f
+    (Dmin = 1.52 d at f = 0 as in the paper, 0.96 d at 1 Hz), orifices below 4.8 d clogged at
+    f = 0 and `small_rise` slower at 0.3 Hz than Eq. (1) says, large ones `dip` slower at 0.3 Hz
+    than at 0 and 1 Hz."""
+    runs = []
+    for D in SIZES:
+        for f in FREQS:
+            a1 = alpha1[0] + (alpha1[1] - alpha1[0]) * f
+            q = eq1(D, 1900.0, a1, 4e-3)
+            if D < 4.8 * d:
+                q = 1e-9 if f == 0.0 else q * (1 - small_rise * (f == 0.3))
+            else:
+                q *= 1 - dip * (f == 0.3)
+            for s in range(fills):
+                runs.append(synthetic_discharge(
+                    q, 2.0, seed=s, run_seed=1000 * s + 10 * SIZES.index(D) + FREQS.index(f),
+                    orifice_diameter=D, rotation_frequency=f, n_grains=10 ** 6,
+                    correlation_time=0.005, amplitude=noise, fill_spread=spread, clog_time=0.3))
+    return runs
+
+
+def verdicts(runs):
+    flow = flowrate_table(runs, RULE)
+    table = findings_table(flow, fits_table(flow, draws=200))
+    return {int(c): str(v) for c, v in zip(table.claim.values, table.verdict.values)}, table
+
+
+def test_a_study_with_the_papers_effects_reproduces_claims_1_2_3():
+    v, table = verdicts(study(10, dip=0.05, noise=0.15))
+    assert v[1] == REPRODUCED and v[2] == REPRODUCED and v[3] == REPRODUCED, table.detail.values
+    # 3.45 d clogs for good at f = 0: no Q(0), so claim 3 is judged at 6.2 d and 7.9 d
+    assert "3.45 d" not in str(table.detail.values[2])
+    assert v[6] == v[7] == v[8] == UNRESOLVED     # no snapshot runs
+
+
+def test_a_dmin_that_falls_with_f_reproduces_claim_5():
+    """Eq. (1) exactly, with Dmin = 1.52 d at f = 0 falling by 0.62 d/Hz: the bootstrap over 6
+    fills resolves the slope's sign and its Dmin(0) interval holds the true value."""
+    v, table = verdicts(study(6, small_rise=0.0))
+    assert v[5] == REPRODUCED, str(table.detail.values[4])
+    assert "contains the paper's 1.52 d" in str(table.detail.values[4])
+
+
+def test_a_flat_large_orifice_and_a_weak_rise_contradict_claims_2_and_3():
+    v, table = verdicts(study(8, dip=0.0, small_rise=-0.1, alpha1=(4.0, 4.0)))
+    assert v[2] == CONTRADICTED and v[3] == CONTRADICTED, table.detail.values
+
+
+def test_noise_larger_than_the_effect_leaves_the_claims_unresolved():
+    v, table = verdicts(study(3, dip=0.05, noise=3.0, spread=0.08))
+    assert v[3] == UNRESOLVED, table.detail.values[2]
+    # three fills all clogged: Clopper-Pearson [0.29, 1] does not exclude 1/2
+    assert v[1] == UNRESOLVED
+
+
+def test_one_fill_never_decides_a_verdict():
+    v, table = verdicts(study(1, dip=0.05))
+    assert set(v.values()) == {UNRESOLVED}
+    assert "one fill" in str(table.detail.values[2])
