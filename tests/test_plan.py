@@ -108,8 +108,8 @@ STAND_IN = {
 
 def snakemake(wd, cfg, *extra):
     (wd / "config/standin.yaml").write_text(yaml.safe_dump(cfg))
-    res = subprocess.run(SNAKEMAKE + ["-j2", "--configfile", "config/standin.yaml",
-                                      "results/standin/tables/precision.nc", *extra],
+    res = subprocess.run(SNAKEMAKE + ["-j2", "results/standin/tables/precision.nc",
+                                      "--configfile", "config/standin.yaml", *extra],
                          cwd=wd, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     return res

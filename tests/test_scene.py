@@ -42,7 +42,7 @@ def with_change(path, value):
     (("material", "restitution"), 0.0, ["material.restitution", "(0, 1]"]),
     (("material", "friction"), -0.1, ["material.friction", ">= 0"]),
     (("material", "density"), "heavy", ["material.density", "not of type 'number'"]),
-    (("material", "colour"), "red", ["colour", "unexpected"]),
+    (("material", "colour"), "red", ["material.colour", "unknown key"]),
     (("time_step",), KeyError, ["time_step", "required"]),
     (("time_step",), 1e-3, ["time_step", "collision time", "at most"]),
     (("grains", "positions"), [[0, 0, 0], [0.004, 0, 0]], ["grains.positions", "overlap"]),

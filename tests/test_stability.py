@@ -5,7 +5,8 @@ import pytest
 
 from conftest import RADIUS, engine, material
 from silostudy.material import hertz_collision_time
-from silostudy.scene import STABILITY_TABLE, dt_limits, scene_from_dict
+from silostudy.regime import STABILITY_TABLE, dt_limits
+from silostudy.scene import scene_from_dict
 from silostudy.stability import RATIOS, collision_probe, column_probe
 from silostudy.validate import ConfigError
 

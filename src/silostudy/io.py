@@ -147,6 +147,10 @@ class SnapshotWriter:
         os.replace(tmp, self.saved)
         self.ds = netCDF4.Dataset(self.tmp, "a")
 
+    def set_attrs(self, attrs: dict) -> None:
+        """Add (or overwrite) global attributes, e.g. the run's regime before closing."""
+        self.ds.setncatts({k: _attr(v) for k, v in attrs.items()})
+
     def close(self, finish: bool = True) -> None:
         self.ds.close()
         if finish:

@@ -6,9 +6,13 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+import sys
+
 from .dem.watchdog import SimulationError, diagnose
 from .io import SnapshotWriter, write_netcdf
+from .material import grain_mass
 from .progress import Progress
+from .regime import RegimeGuard, kinetic_ceiling
 from .scene import Scene
 
 #: per-grain snapshot fields: (components, units, long name)
@@ -34,8 +38,14 @@ def interval_steps(interval: float | None, dt: float, total: int) -> int:
     return max(1, int(round(interval / dt)))
 
 
-def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0) -> dict:
-    """Run `scene` for its duration; write `out_dir`/trajectory.nc and energy.nc. Returns a summary."""
+def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, log=None) -> dict:
+    """Run `scene` for its duration; write `out_dir`/trajectory.nc and energy.nc. Returns a summary.
+
+    The watchdog (NaN, overlap, the energy ceiling at the scene's a-priori impact speed) and the
+    regime guard (silostudy.regime: impacts beyond the accuracy limit warn in the log, beyond the
+    stability limit stop) look at the run after every output interval; both outputs carry the
+    regime attributes."""
+    log = log or sys.stderr
     out = Path(out_dir)
     engine = scene.engine()
     dt = scene.time_step
@@ -49,7 +59,10 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0) -
                             {f: SNAPSHOT_FIELDS[f] for f in fields}, attrs)
     energy_rows: list[dict] = []
     times: list[float] = []
-    progress = Progress("run", scene.duration, every=progress_every)
+    progress = Progress("run", scene.duration, every=progress_every, stream=log)
+    guard = RegimeGuard(scene.material, scene.radius, dt, "run", log=log)
+    ceiling = kinetic_ceiling(grain_mass(scene.radius, scene.material.density),
+                              scene.collision_speed())
 
     def record(step: int) -> None:
         if step % k_snap == 0 or step == total:
@@ -65,13 +78,15 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0) -
         engine.run(nxt - step)
         progress.add_work((nxt - step) * engine.n)
         step = nxt
-        problem = diagnose(engine)
+        problem = diagnose(engine, kinetic_ceiling=ceiling) or guard.observe(engine)
         if problem:
             record(step)
+            writer.set_attrs(guard.attrs())
             writer.close(finish=False)
             raise SimulationError(problem)
         record(step)
         progress.update(engine.time)
+    writer.set_attrs(guard.attrs())
     writer.close()
     progress.update(engine.time, force=True)
     names = list(energy_rows[0]) if energy_rows else []
@@ -81,6 +96,7 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0) -
     ds["total"].attrs["units"] = "J"
     ds["total"].attrs["long_name"] = "kinetic + elastic + gravitational potential energy"
     ds.attrs.update({k: str(v) if isinstance(v, dict) else v for k, v in attrs.items()})
+    ds.attrs.update(guard.attrs())
     write_netcdf(ds, out / "energy.nc")
     return {"steps": total, "rebuilds": engine.rebuilds, "particle_steps_per_s": progress.rate,
-            "max_overlap": engine.max_overlap()}
+            "max_overlap": engine.max_overlap(), **guard.attrs()}

@@ -12,29 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from .dem.engine import ContactParameters, Engine
-from .dem.walls import WallSet
+from .dem.walls import CYLINDER, PLATE, WallSet, first_wall_overlap
 from .material import Material, hertz_collision_time
+from .regime import apriori_speed, check_time_step, dt_limits  # noqa: F401 (dt_limits: API)
 from .validate import ConfigError, check, read_yaml
-
-#: Measured by `silostudy stability` (silostudy.stability; README, "Time step"): for restitution e,
-#: the largest stable dt / t_collision and the largest one that keeps e within 1%.
-#: (e, stable limit, accurate limit); regenerate with `silostudy stability --out FILE`.
-STABILITY_TABLE = ((0.05, 0.1, 0.005), (0.1, 0.175, 0.005), (0.3, 0.3, 0.02), (0.5, 0.35, 0.03),
-                   (0.7, 0.4, 0.125), (0.9, 0.5, 0.175), (1.0, 0.5, 0.15))
-#: a margin below the measured stability limit: refused above this fraction of it
-DT_MARGIN = 0.8
-
-
-def dt_limits(restitution: float) -> tuple[float, float]:
-    """(refuse above, warn above) for dt / t_collision at this restitution.
-
-    Taken from the measured row of the next smaller tabulated e (the limits fall with e), times
-    DT_MARGIN for the refusal.
-    """
-    rows = [r for r in STABILITY_TABLE if r[0] <= restitution + 1e-12] or [STABILITY_TABLE[0]]
-    _e, stable, accurate = rows[-1]
-    return DT_MARGIN * stable, accurate
-
 
 @dataclass
 class Outputs:
@@ -68,19 +49,43 @@ class Scene:
     def contact(self) -> ContactParameters:
         return ContactParameters.of(self.material)
 
-    def collision_speed(self) -> float:
-        """Impact speed (m/s) for the time-step check: given, or the fastest of the initial
-        speeds and free fall over the scene's height (at least 0.1 m/s)."""
-        if self.impact_speed is not None:
-            return self.impact_speed
-        speeds = [0.1]
-        if self.velocities is not None and len(self.velocities):
-            speeds.append(float(np.linalg.norm(self.velocities, axis=1).max()))
+    def fall_height(self) -> float:
+        """How far a grain can fall (m), conservatively: from the highest grain centre down to the
+        lowest grain centre or plate (along gravity)."""
         g = float(np.linalg.norm(self.gravity))
-        if g > 0 and len(self.positions):
-            height = float(np.ptp(self.positions @ (-np.asarray(self.gravity) / g))) + 2 * self.radius
-            speeds.append(math.sqrt(2.0 * g * height))
-        return max(speeds)
+        if g == 0 or not len(self.positions):
+            return 0.0
+        up = -np.asarray(self.gravity) / g
+        heights = self.positions @ up
+        kind, point, *_ = self.walls.arrays()
+        floors = point[kind == PLATE] @ up if len(kind) else np.zeros(0)
+        lowest = min(float(heights.min()), float(floors.min(initial=np.inf)))
+        return float(heights.max()) - lowest
+
+    def wall_speed(self) -> float:
+        """Fastest surface speed (m/s) of a rotating wall where grains can meet it: omega times
+        the cylinder's radius, or the farthest grain's distance from a plate's axis."""
+        kind, point, normal, _r_in, r_out, omega = self.walls.arrays()
+        fastest = 0.0
+        for k in range(len(kind)):
+            if omega[k] == 0.0:
+                continue
+            rel = self.positions - point[k]
+            rho = np.linalg.norm(rel - np.outer(rel @ normal[k], normal[k]), axis=1)
+            reach = r_out[k] if kind[k] == CYLINDER else min(float(rho.max(initial=0.0))
+                                                               + self.radius, r_out[k])
+            fastest = max(fastest, abs(omega[k]) * reach)
+        return fastest
+
+    def collision_speed(self) -> float:
+        """The a-priori impact speed (m/s) of the time-step check (silostudy.regime): the fastest
+        initial speed, plus free fall over `fall_height()`, plus `wall_speed()`; a scene's
+        `impact_speed` can raise it, not lower it."""
+        initial = (float(np.linalg.norm(self.velocities, axis=1).max())
+                   if self.velocities is not None and len(self.velocities) else 0.0)
+        speed = apriori_speed(initial, self.fall_height(), float(np.linalg.norm(self.gravity)),
+                              self.wall_speed())
+        return max(speed, self.impact_speed or 0.0)
 
     def collision_time(self) -> float:
         """Hertz grain-grain collision time (s) at `collision_speed()`."""
@@ -94,19 +99,6 @@ class Scene:
                       orientations=self.orientations or "orientation" in self.outputs.fields)
 
 
-def check_time_step(dt: float, collision_time: float, restitution: float,
-                    key: str = "time_step") -> float:
-    """Refuse dt above the measured stable fraction of the collision time; returns the ratio."""
-    ratio = dt / collision_time
-    limit, _ = dt_limits(restitution)
-    if ratio > limit:
-        raise ConfigError(
-            f"key '{key}': {dt:g} s is {ratio:.3f} of the Hertz collision time {collision_time:.3g} s;"
-            f" allowed: at most {limit:.3g} of it (<= {limit * collision_time:.3g} s) for "
-            f"restitution {restitution:g}. Use a smaller time step or softer grains.")
-    return ratio
-
-
 def material_from(doc: dict) -> Material:
     """A Material from the validated `material` mapping."""
     return Material(youngs_modulus=float(doc["youngs_modulus"]),
@@ -117,12 +109,14 @@ def material_from(doc: dict) -> Material:
 
 
 def lattice_packing(count: int, box, radius: float, seed: int = 0, gap: float = 0.02) -> np.ndarray:
-    """`count` non-overlapping sphere centres at random sites of a jittered cubic lattice in `box`.
+    """`count` non-overlapping sphere centres at random sites of a jittered cubic lattice in `box`,
+    every sphere wholly inside the box (the jitter included).
 
     Raises ConfigError when the box holds fewer sites than `count`.
     """
-    lo = np.asarray(box[0], dtype=float) + radius
-    hi = np.asarray(box[1], dtype=float) - radius
+    inset = radius * (1.0 + 2.0 * gap) + 1e-12     # the radius and the largest jitter
+    lo = np.asarray(box[0], dtype=float) + inset
+    hi = np.asarray(box[1], dtype=float) - inset
     spacing = 2.0 * radius * (1.0 + 2.0 * gap)
     n_axis = np.floor((hi - lo) / spacing).astype(int) + 1
     if np.any(hi < lo):
@@ -205,8 +199,27 @@ def scene_from_dict(doc: dict) -> Scene:
                   outputs=outputs, neighbour_skin=doc.get("neighbour_skin"),
                   impact_speed=doc.get("impact_speed"),
                   orientations=bool(doc.get("orientations", False)), source=doc)
-    check_time_step(scene.time_step, scene.collision_time(), material.restitution)
+    _refuse_wall_overlap(scene)
+    check_time_step(scene.time_step, scene.collision_time(), material.restitution,
+                    speed=scene.collision_speed())
     return scene
+
+
+def _refuse_wall_overlap(scene: Scene) -> None:
+    """A grain that starts inside a wall is an input error, named with the grain and the wall."""
+    if not len(scene.walls):
+        return
+    kind, point, normal, r_in, r_out, _ = scene.walls.arrays()
+    radius = np.full(len(scene.positions), scene.radius)
+    i, w, overlap = first_wall_overlap(np.ascontiguousarray(scene.positions), radius, kind,
+                                       point, normal, r_in, r_out, 1e-9 * scene.radius)
+    if i >= 0:
+        key = "grains.positions" if "positions" in scene.source.get("grains", {}) else \
+            "grains.packing.box"
+        raise ConfigError(f"key '{key}': grain {i} starts inside wall {w} "
+                          f"({scene.source['walls'][w]['type']}) by {overlap * 1e3:.3g} mm "
+                          f"({overlap / (2 * scene.radius):.1%} of d); allowed: every grain at "
+                          "least its radius from every wall")
 
 
 def load_scene(path: str | Path) -> Scene:

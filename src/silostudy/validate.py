@@ -56,8 +56,24 @@ def read_yaml(path: str | Path) -> dict:
 
 
 def _describe(error: jsonschema.ValidationError) -> str:
-    key = ".".join(str(k) for k in error.absolute_path) or "(top level)"
-    allowed = error.schema.get("description") if isinstance(error.schema, dict) else None
+    """'key 'a.b': what is wrong (allowed: ...)', the offending key first: for an unknown key the
+    key itself (allowed: the known ones), for a missing one the key that is missing."""
+    path = [str(k) for k in error.absolute_path]
+    schema = error.schema if isinstance(error.schema, dict) else {}
+    if error.validator == "additionalProperties" and isinstance(error.instance, dict):
+        known = set(schema.get("properties", {}))
+        unknown = sorted(k for k in error.instance if k not in known)
+        keys = ", ".join(f"'{'.'.join(path + [k])}'" for k in unknown)
+        return (f"key {keys}: unknown key; allowed: "
+                f"{', '.join(sorted(known)) or 'none'}{' here' if path else ' at the top level'}")
+    if error.validator == "required":
+        missing = error.message.split("'")[1] if "'" in error.message else "?"
+        sub = schema.get("properties", {}).get(missing, {})
+        what = sub.get("description") if isinstance(sub, dict) else None
+        return (f"key '{'.'.join(path + [missing])}': missing, it is required"
+                + (f" ({what})" if what else ""))
+    key = ".".join(path) or "(top level)"
+    allowed = schema.get("description") if schema else None
     if allowed is None and error.validator in ("minimum", "maximum", "exclusiveMinimum",
                                                 "exclusiveMaximum", "type", "enum"):
         allowed = f"{error.validator} {error.validator_value}"
@@ -70,5 +86,6 @@ def check(doc: Any, schema_name: str, what: str) -> None:
     validator = jsonschema.Draft202012Validator(load_schema(schema_name))
     errors = sorted(validator.iter_errors(doc), key=lambda e: list(map(str, e.absolute_path)))
     if errors:
-        lines = "\n  ".join(_describe(e) for e in errors)
-        raise ConfigError(f"invalid {what}:\n  {lines}")
+        lines = [_describe(e) for e in errors]
+        more = "".join(f"\n  {line}" for line in lines[1:])
+        raise ConfigError(f"{lines[0]} (invalid {what}){more}")

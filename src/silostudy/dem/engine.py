@@ -15,9 +15,10 @@ import numba
 import numpy as np
 
 from .neighbours import build_pairs, carry_history, cell_sort
-from .pairs import pair_elastic_energy, pair_max_overlap
+from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
 from .stepper import advance, compute_forces
-from .walls import WallSet, closest_point, wall_elastic_energy, wall_max_overlap, walls_near
+from .walls import (WallSet, closest_point, wall_elastic_energy, wall_max_approach,
+                    wall_max_overlap, walls_near)
 
 #: per-grain arrays that travel together through sorting and removal
 GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
@@ -78,6 +79,9 @@ class Engine:
         self.rebuilds = 0
         self.rebuild_seconds = 0.0   # wall time spent in neighbour-list rebuilds (not state)
         self.dissipated_removed = 0.0
+        # fastest normal approach (m/s) of any pair or grain-wall contact that could touch,
+        # taken at every list build (the run-time guard of silostudy.regime reads it)
+        self.max_approach_speed = 0.0
         self.removed_ids: list[int] = []
         g = {}
         g["pos"] = pos
@@ -163,6 +167,12 @@ class Engine:
         self.pair_half = np.full(npair, -1.0)
         self.pos_build = g["pos"].copy()
         self._mark_walls_near()
+        self.max_approach_speed = max(
+            self.max_approach_speed,
+            pair_max_approach(g["pos"], g["vel"], g["radius"], row_start, partner),
+            wall_max_approach(g["pos"], g["vel"], g["radius"], self.wall_kind, self.wall_point,
+                              self.wall_normal, self.wall_r_in, self.wall_r_out, self.wall_omega,
+                              self.wall_near))
         self.rebuilds += 1
         self.rebuild_seconds += time.perf_counter() - started
 
@@ -259,12 +269,18 @@ class Engine:
         return 2.0 * float(touching.sum()) / max(self.n, 1)
 
     def max_overlap(self) -> float:
-        """Largest grain-grain or grain-wall overlap (m) at the current positions."""
+        """Largest grain-grain or grain-wall overlap (m) at the current positions (computed once
+        per step: the watchdog and the regime guard both ask)."""
+        key = (self.step_count, self.n, self.rebuilds)
+        cached = self.__dict__.get("_overlap_at")
+        if cached is not None and cached[0] == key:
+            return cached[1]
         g = self.g
         pairs = pair_max_overlap(g["pos"], g["radius"], self.row_start, self.partner)
         walls = wall_max_overlap(g["pos"], g["radius"], self.wall_kind, self.wall_point,
                                  self.wall_normal, self.wall_r_in, self.wall_r_out)
-        return max(pairs, walls)
+        self._overlap_at = (key, max(pairs, walls))
+        return self._overlap_at[1]
 
     def by_id(self, name: str, fill: float = np.nan) -> np.ndarray:
         """A per-grain array in original grain order; removed grains get `fill`."""
@@ -308,7 +324,7 @@ class Engine:
             s[k] = getattr(self, k)
         s["removed_ids"] = np.asarray(self.removed_ids, dtype=np.int64)
         s["scalars"] = np.array([self.step_count, self.rebuilds, self.dissipated_removed,
-                                 self.particle_steps], dtype=np.float64)
+                                 self.particle_steps, self.max_approach_speed], dtype=np.float64)
         return s
 
     def restore(self, s: dict[str, np.ndarray]) -> None:
@@ -318,7 +334,9 @@ class Engine:
         for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
             setattr(self, k, np.array(s[k]))
         self.removed_ids = [int(i) for i in s["removed_ids"]]
-        step, rebuilds, diss, work = s["scalars"]
+        step, rebuilds, diss, work, approach = s["scalars"]
         self.step_count, self.rebuilds, self.dissipated_removed = int(step), int(rebuilds), float(diss)
         self.particle_steps = int(work)
+        self.max_approach_speed = float(approach)
+        self.__dict__.pop("_overlap_at", None)
         self._mark_walls_near()

@@ -142,3 +142,25 @@ def pair_elastic_energy(pos, radius, row_start, partner, pair_xi, y_eff, g_eff):
                 e += elastic_energy(reach - dist, radius[i] * radius[j] / reach, y_eff, g_eff,
                                     pair_xi[k, 0], pair_xi[k, 1], pair_xi[k, 2])
     return e
+
+
+@kernel()
+def pair_max_approach(pos, vel, radius, row_start, partner):
+    """Fastest normal approach (m/s) over the pairs of the list: -(v_i - v_j) . n, n from j to i.
+
+    Called at a list build: every pair that can touch before the next build is in the list."""
+    worst = 0.0
+    for i in range(radius.shape[0]):
+        for k in range(row_start[i], row_start[i + 1]):
+            j = partner[k]
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            dz = pos[i, 2] - pos[j, 2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if dist == 0.0:
+                continue
+            vn = ((vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
+                  + (vel[i, 2] - vel[j, 2]) * dz) / dist
+            if -vn > worst:
+                worst = -vn
+    return worst

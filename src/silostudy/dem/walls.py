@@ -269,3 +269,58 @@ def wall_max_overlap(pos, radius, wall_kind, wall_point, wall_normal, wall_r_in,
             m = max(m, _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal,
                                      wall_r_in, wall_r_out))
     return m
+
+
+@kernel()
+def wall_max_approach(pos, vel, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out,
+                      wall_omega, near):
+    """Fastest normal approach (m/s) of a grain to a wall it is near (bit w of near[i]), the wall's
+    surface velocity at the closest point included."""
+    worst = 0.0
+    for i in range(pos.shape[0]):
+        if near[i] == 0:
+            continue
+        for w in range(wall_kind.shape[0]):
+            if (near[i] >> w) & 1 == 0:
+                continue
+            px = wall_point[w, 0]
+            py = wall_point[w, 1]
+            pz = wall_point[w, 2]
+            ax = wall_normal[w, 0]
+            ay = wall_normal[w, 1]
+            az = wall_normal[w, 2]
+            cx, cy, cz, valid = closest_point(wall_kind[w], px, py, pz, ax, ay, az, wall_r_in[w],
+                                              wall_r_out[w], pos[i, 0], pos[i, 1], pos[i, 2])
+            if not valid:
+                continue
+            dx = pos[i, 0] - cx
+            dy = pos[i, 1] - cy
+            dz = pos[i, 2] - cz
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if dist == 0.0:
+                continue
+            om = wall_omega[w]
+            rx = cx - px
+            ry = cy - py
+            rz = cz - pz
+            vx = vel[i, 0] - om * (ay * rz - az * ry)
+            vy = vel[i, 1] - om * (az * rx - ax * rz)
+            vz = vel[i, 2] - om * (ax * ry - ay * rx)
+            vn = (vx * dx + vy * dy + vz * dz) / dist
+            if -vn > worst:
+                worst = -vn
+    return worst
+
+
+@kernel()
+def first_wall_overlap(pos, radius, wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out,
+                       tolerance):
+    """(grain, wall, overlap in m) of the first grain that overlaps a wall by more than
+    `tolerance`, or (-1, -1, 0.0)."""
+    for i in range(pos.shape[0]):
+        for w in range(wall_kind.shape[0]):
+            d = _wall_overlap(i, w, pos, radius, wall_kind, wall_point, wall_normal, wall_r_in,
+                              wall_r_out)
+            if d > tolerance:
+                return i, w, d
+    return -1, -1, 0.0

@@ -34,6 +34,7 @@ import numpy as np
 import xarray as xr
 
 from ..cg.axisymmetric import AxisymmetricCG, Grid, TimeAverage
+from ..regime import worst_regime
 from .intervals import (NAN_ESTIMATE, WITHIN_RUN, Estimate, FlowingRule, blocking_interval,
                         ensemble, flowing_at)
 
@@ -181,7 +182,8 @@ class RunFields:
             "width": self.width, "cutoff": self.settings.cutoff_widths * self.width,
             "kernel": "truncated Gaussian",
             "kinetic_pressure_convention": "p_k = -Tr(sigma_k) = sum m |v'|^2 phi >= 0 (Pa)",
-            "velocity_components": "cylindrical (r, theta, z), azimuthal averages"}
+            "velocity_components": "cylindrical (r, theta, z), azimuthal averages",
+            **{k: v for k, v in run.attrs.items() if k.startswith("regime_")}}
         keys = sorted(self.maps)
         self._results["fields"] = xr.Dataset(
             {name: (("time", "r", "z"), np.array([self.maps[k][name] for k in keys]).reshape(
@@ -329,4 +331,5 @@ def kinetic_pressure_table(rows: list[xr.Dataset]) -> xr.Dataset:
                           {"units": "1"})
     ds.attrs["convention"] = ("p_k = -Tr(sigma_k) >= 0, averaged over r < D/2, 0 < z < D/2 and "
                               "over flowing frames")
+    ds.attrs.update(worst_regime([r.attrs for r in rows]))
     return ds

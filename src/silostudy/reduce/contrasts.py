@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..regime import worst_regime
 from .intervals import (NAN_ESTIMATE, NONE, Estimate, paired_contrast, ratio_within,
                         replicate_interval)
 
@@ -106,4 +107,5 @@ def study_contrasts(flow: xr.Dataset, cg: xr.Dataset | None = None,
     ds.attrs.update({"pairing": "by fill seed (replicate): each f of replicate r starts from "
                                 "the same fill",
                      "grain_diameter": flow.attrs.get("grain_diameter", np.nan)})
+    ds.attrs.update(worst_regime([t.attrs for t in (flow, cg) if t is not None]))
     return ds

@@ -26,7 +26,8 @@ import numpy as np
 import xarray as xr
 
 from .contrasts import contrast_of
-from .intervals import (NAN_ESTIMATE, REPLICATES, Estimate, clopper_pearson, replicate_interval)
+from ..regime import BEYOND
+from .intervals import NAN_ESTIMATE, REPLICATES, Estimate, clopper_pearson, replicate_interval
 
 REPRODUCED, CONTRADICTED, UNRESOLVED = "reproduced", "contradicted", "not resolved"
 
@@ -387,17 +388,19 @@ def claim8(cg: xr.Dataset | None, d: float) -> Finding:
                    "; ".join(parts), parts)
 
 
-def findings_table(flow: xr.Dataset, fits: xr.Dataset, cg: xr.Dataset | None = None,
-                   beyond_accuracy: bool = False) -> xr.Dataset:
+def findings_table(flow: xr.Dataset, fits: xr.Dataset, cg: xr.Dataset | None = None
+                   ) -> xr.Dataset:
     """tables/findings.nc: one row per claim (see the module docstring).
 
-    `beyond_accuracy`: some run the verdicts rest on left the accuracy regime (issue guards);
-    every row then says so."""
+    A row whose inputs hold a run beyond the accuracy limit (silostudy.regime: impacts that make
+    dt / t_c larger than the accurate limit) is marked `beyond_accuracy`; claims 1-5 rest on the
+    flow-rate table, 6-8 on the coarse-grained one."""
     d = float(flow.attrs["grain_diameter"])
+    beyond = [flow.attrs.get("regime_accuracy") == BEYOND] * 5 + \
+        [cg is not None and cg.attrs.get("regime_accuracy") == BEYOND] * 3
     reps = int(np.isfinite(flow.Q_run).any(dim=("D", "f")).sum())
     rows = [claim1(flow, d), claim2(flow, d), claim3(flow, d), claim4(fits, reps),
             claim5(fits, reps, d), claim6(cg, d), claim7(cg, d), claim8(cg, d)]
-    n = len(rows)
     ds = xr.Dataset(
         {"claim_text": ("claim", [CLAIMS[r.claim] for r in rows]),
          "statistic": ("claim", [r.statistic for r in rows]),
@@ -409,10 +412,11 @@ def findings_table(flow: xr.Dataset, fits: xr.Dataset, cg: xr.Dataset | None = N
          "verdict": ("claim", [r.verdict for r in rows]),
          "rule": ("claim", [r.rule for r in rows]),
          "detail": ("claim", [r.detail for r in rows]),
-         "beyond_accuracy": ("claim", np.full(n, int(beyond_accuracy)),
+         "beyond_accuracy": ("claim", np.array(beyond, dtype=int),
                              {"units": "1", "long_name": "1: rests on a run beyond the accuracy "
                                                          "limit"})},
         coords={"claim": ("claim", [r.claim for r in rows])},
         attrs={"verdicts": ", ".join(f"{r.claim}: {r.verdict}" for r in rows),
-               "replicates": reps, "grain_diameter": d})
+               "replicates": reps, "grain_diameter": d,
+               **{k: v for k, v in flow.attrs.items() if k.startswith("regime_")}})
     return ds

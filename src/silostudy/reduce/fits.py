@@ -247,5 +247,6 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
     ds.attrs.update({"equation": "Q = C (1 - alpha1 exp(-D/alpha2)) D^(5/2)",
                      "dmin_line_status": line["status"], "grain_diameter": d,
                      "interval_method": method, "bootstrap_draws": draws,
-                     "dmin_line": "weighted straight line through Dmin(f) for f > 0"})
+                     "dmin_line": "weighted straight line through Dmin(f) for f > 0",
+                     **{k: v for k, v in flow.attrs.items() if k.startswith("regime_")}})
     return ds

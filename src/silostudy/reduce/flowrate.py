@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..regime import worst_regime
 from .intervals import (NAN_ESTIMATE, NONE, REPLICATES, WITHIN_RUN, Estimate, FlowingRule,
                         blocking_interval, clopper_pearson, ensemble, flowing_increments)
 
@@ -121,5 +122,6 @@ def flowrate_table(runs: list[xr.Dataset], rule: FlowingRule = FlowingRule()) ->
                          "silostudy.reduce.flowrate",
                "skip": rule.skip, "max_fraction": rule.max_fraction,
                "min_flowing_time": rule.min_flowing_time, "grain_mass": grain_mass,
-               "grain_diameter": float(first.attrs["grain_diameter"])})
+               "grain_diameter": float(first.attrs["grain_diameter"]),
+               **worst_regime([r.attrs for r in runs])})
     return ds

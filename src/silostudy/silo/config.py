@@ -7,10 +7,14 @@ from pathlib import Path
 
 from ..io import config_hash
 from ..material import Material, grain_mass, hertz_collision_time
-from ..scene import check_time_step, dt_limits, material_from
+from ..regime import apriori_speed, check_time_step, dt_limits
+from ..scene import material_from
 from ..validate import ConfigError, check, read_yaml
 
 G = 9.81
+#: the fill's grains start with normal random velocities of 0.05 m/s per component: 0.2 m/s
+#: bounds the fastest of 30 000 (4 standard deviations of the speed's components)
+FILL_SPEED = 0.2
 
 
 @dataclass(frozen=True)
@@ -46,12 +50,14 @@ class Study:
     def grain_mass(self) -> float:
         return grain_mass(self.radius, self.material.density)
 
-    def impact_speed(self) -> float:
-        """Free fall over the silo height: the fastest impacts of the protocol (m/s)."""
-        return math.sqrt(2.0 * G * self.silo_height)
+    def impact_speed(self, omega: float = 0.0) -> float:
+        """The a-priori impact speed of the protocol (m/s, silostudy.regime): the fill's initial
+        speeds (FILL_SPEED), free fall over the silo height and, in a discharge turning at omega
+        (rad/s), the bottom's rim speed."""
+        return apriori_speed(FILL_SPEED, self.silo_height, G, omega * self.silo_radius)
 
-    def collision_time(self) -> float:
-        return hertz_collision_time(self.material, self.radius, self.impact_speed())
+    def collision_time(self, omega: float = 0.0) -> float:
+        return hertz_collision_time(self.material, self.radius, self.impact_speed(omega))
 
     def physics_hash(self) -> str:
         """Hash of everything a fill depends on (not the sweep, not the reducers)."""
@@ -117,7 +123,10 @@ def study_from_dict(doc: dict) -> Study:
         sink_depth=float(dis.get("sink_depth", 3 * d)),
         clog_time=float(dis.get("clog_time", 0.5)),
         snapshots=dict(dis.get("snapshots", {})), stand_in=dis.get("stand_in"))
-    check_time_step(study.time_step, study.collision_time(), material.restitution)
+    fastest = max(float(f) for f in sweep["frequencies"]) if sweep["frequencies"] else 0.0
+    omega = 2.0 * math.pi * fastest
+    check_time_step(study.time_step, study.collision_time(omega), material.restitution,
+                    speed=study.impact_speed(omega))
     return study
 
 

@@ -20,9 +20,9 @@ from ..dem.engine import ContactParameters, Engine
 from ..dem.watchdog import SimulationError, diagnose
 from ..io import SnapshotWriter, load_checkpoint, save_checkpoint, write_netcdf
 from ..progress import Progress
-from ..scene import check_time_step
+from ..regime import RegimeGuard, check_time_step, kinetic_ceiling as energy_ceiling
 from ..validate import ConfigError
-from .config import G, Study, load_study
+from .config import FILL_SPEED, G, Study, load_study
 from .geometry import lattice_in_cylinder, silo_walls
 from .record import CLOGGED, EMPTIED, FINISHED, FLOWING, DischargeRecorder
 
@@ -96,21 +96,23 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
     rng_pos = lattice_in_cylinder(study.count, study.radius, study.silo_radius, study.silo_height,
                                   seed)
     rng = np.random.default_rng(seed + 7919)
-    vel = rng.normal(scale=0.05, size=rng_pos.shape)
+    vel = rng.normal(scale=FILL_SPEED / 4, size=rng_pos.shape)
     engine = _engine(study, rng_pos, vel)
     ckpt = Checkpointer(out.with_name(out.name + ".ckpt"),
                         checkpoint_every or study.checkpoint_interval,
                         study.physics_hash() + f"-seed{seed}")
+    guard = _guard(study, "fill", log)
     saved = ckpt.load()
     if saved is not None:
         engine.restore(saved[0])
+        guard.max_overlap = float(saved[1].get("regime_max_overlap", 0.0))
         print(f"[fill] resumed from {ckpt.path} at t = {engine.time:.4f} s", file=log)
     chunk = max(1, int(round(0.005 / study.time_step)))
     progress = Progress("fill", study.fill_max_time, stream=log)
     while True:
         engine.run(chunk)
         progress.add_work(chunk * engine.n)
-        problem = diagnose(engine, kinetic_ceiling=kinetic_ceiling(study))
+        problem = diagnose(engine, kinetic_ceiling=kinetic_ceiling(study)) or guard.observe(engine)
         if problem:
             raise SimulationError(f"fill: {problem}")
         ke = 0.5 * float(np.sum(engine.mass[:, None] * engine.vel ** 2)) / engine.n
@@ -121,7 +123,8 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
         if engine.time >= study.fill_max_time:
             raise SimulationError(f"fill did not settle within fill.max_time = {study.fill_max_time} s "
                                f"(mean KE per grain {ke:.3g} J > {study.settle_kinetic_energy:.3g} J)")
-        ckpt.maybe_save(engine.state, {"kind": "fill", "seed": seed})
+        ckpt.maybe_save(engine.state, {"kind": "fill", "seed": seed,
+                                       "regime_max_overlap": guard.max_overlap})
     pos = engine.by_id("pos")
     bed_top = float(np.quantile(pos[:, 2], 0.98))
     ds = xr.Dataset(
@@ -131,7 +134,7 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
          "radius": (("grain",), engine.by_id("radius"), {"units": "m"})},
         attrs=_attrs(study, seed=seed, settle_time=engine.time, mean_kinetic_energy=ke,
                      settle_kinetic_energy=study.settle_kinetic_energy, bed_height=bed_top,
-                     max_overlap=engine.max_overlap()))
+                     max_overlap=engine.max_overlap(), **guard.attrs()))
     write_netcdf(ds, out)
     ckpt.done()
     progress.update(engine.time, "settled", force=True)
@@ -187,11 +190,8 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         return _stand_in(study, filled, diameter, frequency, out)
     omega = 2.0 * math.pi * frequency
     # the bottom moves at omega r: the fastest impacts may be faster than free fall
-    rim_speed = omega * study.silo_radius
-    from ..material import hertz_collision_time
-    check_time_step(study.time_step, hertz_collision_time(
-        study.material, study.radius, max(study.impact_speed(), rim_speed)),
-        study.material.restitution)
+    check_time_step(study.time_step, study.collision_time(omega), study.material.restitution,
+                    speed=study.impact_speed(omega))
     snaps = study.snapshots
     want_snapshots = "interval" in snaps
     engine = _engine(study, filled.position.values, filled.velocity.values,
@@ -205,12 +205,14 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     snap_every = int(round(snaps["interval"] / study.time_step)) if want_snapshots else 0
     snap_start = int(round(snaps.get("start", 0.0) / study.time_step))
     status = FLOWING
+    guard = _guard(study, f"discharge D={diameter * 1e3:.1f}mm f={frequency:g}Hz", log)
     saved = ckpt.load()
     if saved is not None:
         arrays, meta = saved
         engine.restore(arrays)
         recorder.restore(arrays)
         status = meta["status"]
+        guard.max_overlap = float(meta.get("regime_max_overlap", 0.0))
         print(f"[discharge] resumed from {ckpt.path} at t = {engine.time:.4f} s", file=log)
     if want_snapshots:
         writer = _snapshot_writer(out, engine, study, diameter, frequency, resume=saved is not None)
@@ -232,9 +234,10 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         progress.add_work((nxt - step) * engine.n)
         if engine.step_count % k_rec == 0 or engine.step_count == total:
             recorder.record(engine.time, engine.ids, engine.pos[:, 2], engine.removed_ids)
-            problem = diagnose(engine, kinetic_ceiling=ceiling)
+            problem = diagnose(engine, kinetic_ceiling=ceiling) or guard.observe(engine)
             if problem:
-                _fail(out, study, recorder, diameter, frequency, filled, engine, writer, problem)
+                _fail(out, study, recorder, diameter, frequency, filled, engine, writer, problem,
+                      guard)
         if writer is not None and engine.step_count >= snap_start and \
                 engine.step_count % snap_every == 0:
             _write_snapshot(writer, engine, snaps)
@@ -249,11 +252,14 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         if status == FLOWING:
             ckpt.maybe_save(lambda: {**engine.state(), **recorder.state()},
                             {"kind": "discharge", "status": status,
-                             "snapshots": writer.count if writer else 0},
+                             "snapshots": writer.count if writer else 0,
+                             "regime_max_overlap": guard.max_overlap},
                             before=writer.checkpoint if writer else None)
+    guard.observe(engine)
     if writer is not None:
+        writer.set_attrs(guard.attrs())
         writer.close()
-    ds = _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine)
+    ds = _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine, guard)
     ds.attrs["particle_steps"] = engine.particle_steps
     write_netcdf(ds, out / "discharge.nc")
     ckpt.done()
@@ -289,23 +295,27 @@ def _stand_in(study: Study, filled: xr.Dataset, diameter: float, frequency: floa
 
 
 def kinetic_ceiling(study: Study, omega: float = 0.0) -> float:
-    """Mean kinetic energy per grain (J) no sane run reaches: 10 times what free fall over the
-    silo height, the rotating bottom's rim speed and 1 m/s could give."""
-    v2 = 2.0 * G * study.silo_height + (omega * study.silo_radius) ** 2 + 1.0
-    return 10.0 * 0.5 * study.grain_mass * v2
+    """Mean kinetic energy per grain (J) no sane run reaches (silostudy.regime.kinetic_ceiling at
+    the protocol's a-priori impact speed)."""
+    return energy_ceiling(study.grain_mass, study.impact_speed(omega))
 
 
-def _fail(out, study, recorder, diameter, frequency, filled, engine, writer, problem):
+def _guard(study: Study, label: str, log) -> RegimeGuard:
+    return RegimeGuard(study.material, study.radius, study.time_step, label, log=log)
+
+
+def _fail(out, study, recorder, diameter, frequency, filled, engine, writer, problem, guard):
     """Write what the run had (discharge.failed.nc, kept by Snakemake) and stop with the cause."""
     if writer is not None:
         writer.close(finish=False)
-    ds = _discharge_dataset(study, recorder, "failed", diameter, frequency, filled, engine)
+    ds = _discharge_dataset(study, recorder, "failed", diameter, frequency, filled, engine, guard)
     ds.attrs["failure"] = problem
     write_netcdf(ds, out / "discharge.failed.nc")
     raise SimulationError(problem)
 
 
-def _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine) -> xr.Dataset:
+def _discharge_dataset(study, recorder, status, diameter, frequency, filled, engine,
+                       guard: RegimeGuard) -> xr.Dataset:
     n_clogs = len(recorder.clog_start)
     return xr.Dataset(
         {"discharged_mass": ("time", np.array(recorder.mass),
@@ -323,7 +333,7 @@ def _discharge_dataset(study, recorder, status, diameter, frequency, filled, eng
                      record_interval=study.record_interval, duration=study.duration,
                      discharge_hash=study.discharge_hash(), steps=engine.step_count,
                      max_overlap=engine.max_overlap(),
-                     neighbour_rebuilds=engine.rebuilds))
+                     neighbour_rebuilds=engine.rebuilds, **guard.attrs()))
 
 
 def _snapshot_writer(out: Path, engine: Engine, study: Study, diameter, frequency,
