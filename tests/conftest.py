@@ -4,7 +4,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from silostudy.dem.engine import ContactParameters, Engine
+from silostudy.dem.contact import Contact
+from silostudy.dem.engine import Engine
 from silostudy.dem.walls import WallSet
 from silostudy.material import Material
 
@@ -16,8 +17,8 @@ def material(e=0.9, mu=0.5, youngs=5e7, nu=0.3, shear=None):
     return Material(youngs, nu, e, mu, DENSITY, shear)
 
 
-def contact(m: Material) -> ContactParameters:
-    return ContactParameters.of(m)
+def contact(m: Material) -> Contact:
+    return Contact.of(m)
 
 
 def floor(omega=0.0, r_in=0.0):

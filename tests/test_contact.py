@@ -62,9 +62,9 @@ def resting_height(m, g=9.81):
     return RADIUS - (mass * g / k) ** (2 / 3)
 
 
-def oblique_impact(mu, vt=1.0, vn=1.0, e=0.9):
+def oblique_impact(mu, vt=1.0, vn=1.0, e=0.9, youngs=5e7):
     """A grain hits the floor obliquely (no spin); returns (J_t, J_n, final vt, final spin)."""
-    m = material(e=e, mu=mu)
+    m = material(e=e, mu=mu, youngs=youngs)
     tc = hertz_collision_time(m, RADIUS, vn, wall=True)
     eng = engine([[0, 0, RADIUS + 1e-12]], m, floor(), dt=tc / 400, vel=[[vt, 0, -vn]])
     mass = eng.mass[0]
@@ -134,3 +134,16 @@ def test_ball_on_turntable_circles_at_two_sevenths_omega():
     phase = np.unwrap(np.arctan2(s[:, 2] - cy, s[:, 1] - cx))
     rate = np.polyfit(s[:, 0], phase, 1)[0]
     assert rate == pytest.approx(2 * omega_table / 7, rel=0.01)
+
+
+@pytest.mark.parametrize("youngs, low, high", [(5e7, 0.955, 0.975), (6e9, 0.99, 1.0)],
+                         ids=["Y=5e7 Pa", "Y=6e9 Pa (the paper's Y* = 3 GPa)"])
+def test_wall_torque_lever_arm_is_the_distance_to_the_wall_surface_point(youngs, low, high):
+    """Oblique impact on a plate (1 m/s normal, 1 m/s tangential, mu = 0.5): the torque uses the
+    branch to the wall surface point, of length r - overlap, so the spin change falls below the
+    rigid-sphere value r J_t / I by about the mean overlap / r: 3.6% at Y = 5e7 Pa, 0.5% at the
+    paper's stiffness (README, 'The DEM core'). A lever arm of r would give 1 exactly."""
+    jt, _, _, spin = oblique_impact(0.5, youngs=youngs)
+    mass = 4 / 3 * math.pi * RADIUS ** 3 * 2655.0
+    rigid = -RADIUS * jt / (0.4 * mass * RADIUS ** 2)
+    assert low < spin / rigid < high

@@ -86,6 +86,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
     """Set up the benchmark scene, time `steps` steps, return the figures."""
     import numba
 
+    from .dem.walls import WallSet
     from .silo.config import study_from_dict
     from .silo.geometry import silo_walls
     from .silo.protocol import _engine, fill
@@ -117,13 +118,13 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
     for _ in range(reps):
         engine._forces()
     forces = (time.perf_counter() - t2) / reps * steps
-    saved_kind = engine.wall_kind
-    engine.wall_kind = saved_kind[:0]
+    saved_walls = engine.w
+    engine.w = WallSet().arrays()          # the same pass without walls: the pairs alone
     t3 = time.perf_counter()
     for _ in range(reps):
         engine._forces()
     pairs = (time.perf_counter() - t3) / reps * steps
-    engine.wall_kind = saved_kind
+    engine.w = saved_walls
     rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
         "scene": scene, "particles": n, "skin_over_d": skin, "grains_at_end": engine.n, "steps": steps,

@@ -11,8 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .dem.engine import ContactParameters, Engine
-from .dem.walls import CYLINDER, PLATE, WallSet, first_wall_overlap
+from .dem.contact import Contact
+from .dem.engine import Engine
+from .dem.walls import PLATE, WallSet, first_wall_overlap
 from .material import Material, hertz_collision_time
 from .regime import apriori_speed, check_time_step, dt_limits  # noqa: F401 (dt_limits: API)
 from .validate import ConfigError, check, read_yaml
@@ -46,8 +47,8 @@ class Scene:
     source: dict = field(default_factory=dict)
 
     @property
-    def contact(self) -> ContactParameters:
-        return ContactParameters.of(self.material)
+    def contact(self) -> Contact:
+        return Contact.of(self.material)
 
     def fall_height(self) -> float:
         """How far a grain can fall (m), conservatively: from the highest grain centre down to the
@@ -57,24 +58,26 @@ class Scene:
             return 0.0
         up = -np.asarray(self.gravity) / g
         heights = self.positions @ up
-        kind, point, *_ = self.walls.arrays()
-        floors = point[kind == PLATE] @ up if len(kind) else np.zeros(0)
+        w = self.walls.arrays()
+        floors = w.point[w.kind == PLATE] @ up if len(w.kind) else np.zeros(0)
         lowest = min(float(heights.min()), float(floors.min(initial=np.inf)))
         return float(heights.max()) - lowest
 
     def wall_speed(self) -> float:
         """Fastest surface speed (m/s) of a rotating wall where grains can meet it: omega times
-        the cylinder's radius, or the farthest grain's distance from a plate's axis."""
-        kind, point, normal, _r_in, r_out, omega = self.walls.arrays()
+        the wall's reach from its axis (its kind says: a cylinder's radius, a disc's outer
+        radius), or for an unbounded wall the farthest grain's distance from the axis."""
+        w = self.walls.arrays()
         fastest = 0.0
-        for k in range(len(kind)):
-            if omega[k] == 0.0:
+        for k in range(len(w.kind)):
+            if w.omega[k] == 0.0:
                 continue
-            rel = self.positions - point[k]
-            rho = np.linalg.norm(rel - np.outer(rel @ normal[k], normal[k]), axis=1)
-            reach = r_out[k] if kind[k] == CYLINDER else min(float(rho.max(initial=0.0))
-                                                               + self.radius, r_out[k])
-            fastest = max(fastest, abs(omega[k]) * reach)
+            reach = self.walls.kind(k).reach(w.params[k])
+            if not np.isfinite(reach):
+                rel = self.positions - w.point[k]
+                rho = np.linalg.norm(rel - np.outer(rel @ w.axis[k], w.axis[k]), axis=1)
+                reach = float(rho.max(initial=0.0)) + self.radius
+            fastest = max(fastest, abs(w.omega[k]) * reach)
         return fastest
 
     def collision_speed(self) -> float:
@@ -141,24 +144,8 @@ def _overlapping_pair(pos: np.ndarray, radius: float):
 
 
 def walls_from(docs: list[dict]) -> WallSet:
-    """A WallSet from the validated `walls` list."""
-    walls = WallSet()
-    for k, w in enumerate(docs):
-        omega = 2.0 * math.pi * float(w.get("rotation_frequency", 0.0))
-        point = w.get("point", [0.0, 0.0, 0.0])
-        if w["type"] == "plane":
-            if "normal" not in w:
-                raise ConfigError(f"key 'walls.{k}.normal': required for a plane")
-            r_in = float(w.get("inner_radius", 0.0))
-            r_out = float(w.get("outer_radius", math.inf))
-            if r_out <= r_in:
-                raise ConfigError(f"key 'walls.{k}.outer_radius': must exceed inner_radius {r_in}")
-            walls.add_plate(point, w["normal"], r_in, r_out, omega)
-        else:
-            if "radius" not in w:
-                raise ConfigError(f"key 'walls.{k}.radius': required for a cylinder")
-            walls.add_cylinder(point, w.get("axis", [0.0, 0.0, 1.0]), float(w["radius"]), omega)
-    return walls
+    """A WallSet from the validated `walls` list (every kind of silostudy.dem.wallkinds)."""
+    return WallSet.from_docs(docs)
 
 
 def scene_from_dict(doc: dict) -> Scene:
@@ -209,10 +196,9 @@ def _refuse_wall_overlap(scene: Scene) -> None:
     """A grain that starts inside a wall is an input error, named with the grain and the wall."""
     if not len(scene.walls):
         return
-    kind, point, normal, r_in, r_out, _ = scene.walls.arrays()
     radius = np.full(len(scene.positions), scene.radius)
-    i, w, overlap = first_wall_overlap(np.ascontiguousarray(scene.positions), radius, kind,
-                                       point, normal, r_in, r_out, 1e-9 * scene.radius)
+    i, w, overlap = first_wall_overlap(np.ascontiguousarray(scene.positions), radius,
+                                       scene.walls.arrays(), 1e-9 * scene.radius)
     if i >= 0:
         key = "grains.positions" if "positions" in scene.source.get("grains", {}) else \
             "grains.packing.box"

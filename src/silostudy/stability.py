@@ -20,7 +20,8 @@ import math
 import numpy as np
 import xarray as xr
 
-from .dem.engine import ContactParameters, Engine
+from .dem.contact import Contact
+from .dem.engine import Engine
 from .dem.walls import WallSet
 from .material import Material, hertz_collision_time
 
@@ -31,8 +32,8 @@ RATIOS = (0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.125, 0.15, 0.175, 0.2, 0.25, 0.3,
 RESTITUTIONS = (0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0)
 
 
-def _contact(m: Material) -> ContactParameters:
-    return ContactParameters.of(m)
+def _contact(m: Material) -> Contact:
+    return Contact.of(m)
 
 
 def collision_probe(e: float, ratio: float, youngs: float = 5e7) -> tuple[float, float]:

@@ -36,9 +36,14 @@ class ConfigError(ValueError):
 
 @lru_cache(maxsize=None)
 def load_schema(name: str) -> dict:
-    """A schema shipped in silostudy/schemas/<name>.schema.yaml."""
+    """A schema shipped in silostudy/schemas/<name>.schema.yaml; the scene's `walls` entry comes
+    from the table of wall kinds (silostudy.dem.wallkinds)."""
     text = resources.files("silostudy").joinpath("schemas", f"{name}.schema.yaml").read_text()
-    return yaml_load(text)
+    schema = yaml_load(text)
+    if name == "scene":
+        from .dem.wallkinds import walls_schema
+        schema["properties"]["walls"]["items"] = walls_schema()
+    return schema
 
 
 def read_yaml(path: str | Path) -> dict:

@@ -9,15 +9,16 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from .contact import Contact
 from .neighbours import build_pairs, carry_history, cell_sort
-from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
+from .pairs import BATCH, COLUMNS, pair_elastic_energy, pair_max_approach, pair_max_overlap
+from .state import Grains, Pairs, Run, Work
 from .stepper import advance, compute_forces
-from .walls import (WallSet, closest_point, wall_elastic_energy, wall_max_approach,
+from .walls import (WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
                     wall_max_overlap, walls_near)
 
 #: per-grain arrays that travel together through sorting and removal
@@ -27,26 +28,10 @@ GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "rad
 PAIR_FIELDS = ("row_start", "partner", "pair_xi")
 
 
-@dataclass(frozen=True)
-class ContactParameters:
-    """Scalars of the contact law: Y*, G* (Pa), beta (from e), mu."""
-
-    y_eff: float
-    g_eff: float
-    beta: float
-    mu: float
-
-    @classmethod
-    def of(cls, material) -> "ContactParameters":
-        """From a silostudy.material.Material (grain-grain and grain-wall alike)."""
-        return cls(material.effective_youngs_modulus, material.effective_shear_modulus,
-                   material.damping_beta, material.friction)
-
-
 class Engine:
     """A DEM system of spheres with walls, advanced with a fixed time step `dt` (s)."""
 
-    def __init__(self, pos, radius, density, contact: ContactParameters, walls: WallSet,
+    def __init__(self, pos, radius, density, contact: Contact, walls: WallSet,
                  dt: float, gravity=(0.0, 0.0, -9.81), vel=None, omega=None,
                  skin: float | None = None, sink_z: float | None = None,
                  orientations: bool = False, contact_output: bool = False,
@@ -59,8 +44,7 @@ class Engine:
         self.dt = float(dt)
         self.gravity = tuple(float(g) for g in gravity)
         self.walls = walls
-        (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
-         self.wall_omega) = walls.arrays()
+        self.w = walls.arrays()           # the Walls bundle the kernels take
         nw = len(walls)
         self.skin = float(skin) if skin is not None else 0.2 * float(radius.max(initial=0.0))
         self.sink_z = sink_z
@@ -104,6 +88,8 @@ class Engine:
         self.row_start = np.zeros(n + 1, dtype=np.int64)
         self.partner = np.zeros(0, dtype=np.int64)
         self.pair_xi = np.zeros((0, 3))
+        self.consts = Run(self.dt, *self.gravity, (0.5 * self.skin) ** 2, self.mono_r_eff,
+                          self.mono_m_eff, bool(contact_output), self.energy_books)
         self._rebuild()
         self._forces()
 
@@ -124,19 +110,22 @@ class Engine:
             return g[name]
         raise AttributeError(name)
 
+    @property
+    def wall_omega(self) -> np.ndarray:
+        """Angular speeds (rad/s) of the walls about their axes (the bundle's own array)."""
+        return self.w.omega
+
     def set_wall_omega(self, index: int, omega: float) -> None:
         """Set the angular speed (rad/s) of wall `index` about its axis."""
-        self.wall_omega[index] = omega
+        self.w.omega[index] = omega
 
     def replace_walls(self, walls: WallSet) -> None:
         """Swap in a new set of walls with the same count (springs kept) or another (springs reset)."""
-        arrays = walls.arrays()
         if len(walls) != len(self.walls):
             self.g["wall_xi"] = np.zeros((self.n, len(walls), 3))
             self.g["wall_force"] = np.zeros((self.g["wall_force"].shape[0], len(walls), 3))
         self.walls = walls
-        (self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
-         self.wall_omega) = arrays
+        self.w = walls.arrays()
         self._mark_walls_near()
 
     # ---------------------------------------------------------------- kernels
@@ -170,14 +159,9 @@ class Engine:
         self.max_approach_speed = max(
             self.max_approach_speed,
             pair_max_approach(g["pos"], g["vel"], g["radius"], row_start, partner),
-            wall_max_approach(g["pos"], g["vel"], g["radius"], self.wall_kind, self.wall_point,
-                              self.wall_normal, self.wall_r_in, self.wall_r_out, self.wall_omega,
-                              self.wall_near))
+            wall_max_approach(g["pos"], g["vel"], self.w, self.wall_near))
         self.rebuilds += 1
         self.rebuild_seconds += time.perf_counter() - started
-
-    def _kernel_flags(self) -> tuple:
-        return self.mono_r_eff, self.mono_m_eff, self.energy_books, self.wall_near
 
     def _mark_walls_near(self) -> None:
         """Which walls each grain may touch before the next build (clears the other springs)."""
@@ -185,55 +169,45 @@ class Engine:
         self.wall_near = np.zeros(self.n, dtype=np.int64)
         if len(self.walls) > 62:
             raise ValueError(f"{len(self.walls)} walls: at most 62 (one bit each in wall_near)")
-        walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.wall_kind, self.wall_point,
-                   self.wall_normal, self.wall_r_in, self.wall_r_out, g["wall_xi"],
+        walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.w, g["wall_xi"],
                    g["wall_force"], self.wall_near)
 
-    def _accumulators(self) -> np.ndarray:
-        """One (n, 6) force/torque accumulator per thread's block of rows (reused between calls)."""
+    def bundles(self) -> tuple[Grains, Pairs, Work]:
+        """The grain, pair and scratch bundles over the engine's current arrays (rebuilt cheaply;
+        the scratch space is reused while the grain count and thread count stay)."""
+        g = self.g
+        grains = Grains(g["pos"], g["vel"], g["omega"], g["vpred"], g["wpred"], g["force"],
+                        g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
+                        g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
+        pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half)
         blocks = numba.get_num_threads()
-        acc = self.__dict__.get("_acc")
-        if acc is None or acc.shape[0] != blocks or acc.shape[1] != self.n:
-            acc = np.zeros((blocks, self.n, 6))
-            self._acc = acc
-        return acc
+        work = self.__dict__.get("_work")
+        if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
+            work = Work(np.zeros((blocks, self.n, 6)), self.pos_build,
+                        np.zeros((blocks, COLUMNS, BATCH)),
+                        np.zeros((blocks, 2, BATCH), dtype=np.int64), np.zeros((blocks, 8)))
+        self._work = work._replace(pos_build=self.pos_build)
+        return grains, pairs, self._work
 
     def _forces(self) -> None:
-        g = self.g
-        c = self.contact
-        compute_forces(self.dt, *self.gravity, c.y_eff, c.g_eff, c.beta, c.mu,
-                       g["pos"], g["vpred"], g["wpred"], g["force"], g["torque"], g["radius"],
-                       g["mass"], self.row_start, self.partner, self.pair_xi,
-                       self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
-                       self.wall_kind, self.wall_point, self.wall_normal, self.wall_r_in,
-                       self.wall_r_out, self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"],
-                       g["vel"], g["inv_mass"], 0.0, *self._kernel_flags())
+        grains, pairs, work = self.bundles()
+        compute_forces(grains, pairs, self.w, self.contact, self.consts, work, 0.0)
 
     def run(self, nsteps: int) -> None:
         """Advance by exactly `nsteps` steps (rebuilding the neighbour list whenever needed)."""
-        g = self.g
-        c = self.contact
-        limit2 = (0.5 * self.skin) ** 2
         remaining = int(nsteps)
         start_mid = False
+        grains, pairs, work = self.bundles()
         while remaining > 0 or start_mid:
-            done, need = advance(
-                max(remaining, 1), start_mid, self.dt, *self.gravity, c.y_eff, c.g_eff, c.beta,
-                c.mu, limit2, g["pos"], g["vel"], g["omega"], g["vpred"], g["wpred"], g["force"],
-                g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
-                self.pos_build, self.row_start, self.partner, self.pair_xi,
-                self._accumulators(), self.contact_output, self.pair_force, self.pair_half,
-                self.wall_kind,
-                self.wall_point, self.wall_normal, self.wall_r_in, self.wall_r_out,
-                self.wall_omega, g["wall_xi"], g["wall_force"], g["dissipated"], g["quat"],
-                *self._kernel_flags())
+            done, need = advance(max(remaining, 1), start_mid, grains, pairs, self.w,
+                                 self.contact, self.consts, work)
             self.step_count += done
-            self.particle_steps += done * g["pos"].shape[0]
+            self.particle_steps += done * grains.pos.shape[0]
             remaining -= done
             start_mid = bool(need)
             if need:
                 self._rebuild()
-                g = self.g
+                grains, pairs, work = self.bundles()
 
     # ---------------------------------------------------------------- observables
     def full_step_omega(self) -> np.ndarray:
@@ -250,9 +224,7 @@ class Engine:
         rot = 0.5 * float(np.sum(w ** 2 / g["inv_inertia"][:, None]))
         el = pair_elastic_energy(g["pos"], g["radius"], self.row_start, self.partner,
                                  self.pair_xi, c.y_eff, c.g_eff)
-        el += wall_elastic_energy(g["pos"], g["radius"], self.wall_kind, self.wall_point,
-                                  self.wall_normal, self.wall_r_in, self.wall_r_out, g["wall_xi"],
-                                  c.y_eff, c.g_eff)
+        el += wall_elastic_energy(g["pos"], g["radius"], self.w, g["wall_xi"], c.y_eff, c.g_eff)
         gvec = np.asarray(self.gravity)
         pot = -float(np.sum(g["mass"] * (g["pos"] @ gvec)))
         diss = (float(g["dissipated"].sum()) + self.dissipated_removed if self.energy_books
@@ -277,8 +249,7 @@ class Engine:
             return cached[1]
         g = self.g
         pairs = pair_max_overlap(g["pos"], g["radius"], self.row_start, self.partner)
-        walls = wall_max_overlap(g["pos"], g["radius"], self.wall_kind, self.wall_point,
-                                 self.wall_normal, self.wall_r_in, self.wall_r_out)
+        walls = wall_max_overlap(g["pos"], g["radius"], self.w)
         self._overlap_at = (key, max(pairs, walls))
         return self._overlap_at[1]
 
@@ -306,9 +277,7 @@ class Engine:
         if wf.shape[0] == self.n and wf.shape[1] > 0:
             gi, w = np.nonzero(np.any(wf != 0.0, axis=2))
             for a, b in zip(gi.tolist(), w.tolist()):
-                cx, cy, cz, _ = closest_point(self.wall_kind[b], *self.wall_point[b],
-                                              *self.wall_normal[b], self.wall_r_in[b],
-                                              self.wall_r_out[b], *g["pos"][a])
+                cx, cy, cz, _ = wall_closest(self.w, b, *g["pos"][a])
                 first.append(ids[a:a + 1])
                 second.append(np.array([-1 - b]))
                 force.append(wf[a, b][None, :])
@@ -320,8 +289,9 @@ class Engine:
     def state(self) -> dict[str, np.ndarray]:
         """Every array and counter needed to continue this run bit for bit."""
         s = {f"g_{k}": v for k, v in self.g.items()}
-        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
+        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half"):
             s[k] = getattr(self, k)
+        s["wall_omega"] = self.w.omega
         s["removed_ids"] = np.asarray(self.removed_ids, dtype=np.int64)
         s["scalars"] = np.array([self.step_count, self.rebuilds, self.dissipated_removed,
                                  self.particle_steps, self.max_approach_speed], dtype=np.float64)
@@ -331,8 +301,9 @@ class Engine:
         """Load a state written by `state()` (arrays are copied)."""
         for k in list(self.g):
             self.g[k] = np.array(s[f"g_{k}"])
-        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half", "wall_omega"):
+        for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half"):
             setattr(self, k, np.array(s[k]))
+        self.w = self.w._replace(omega=np.array(s["wall_omega"]))
         self.removed_ids = [int(i) for i in s["removed_ids"]]
         step, rebuilds, diss, work, approach = s["scalars"]
         self.step_count, self.rebuilds, self.dissipated_removed = int(step), int(rebuilds), float(diss)

@@ -22,7 +22,8 @@ from .jit import kernel
 @kernel(inline="always")
 def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia, pos_build,
           limit2):
-    """Advance grain i by one drift; returns 1 when it moved more than sqrt(limit2) since the build."""
+    """Advance grain i by one drift; returns 1 when it moved more than sqrt(limit2) since the
+    build. (Arrays, not the grain bundle: it is inlined into a prange loop, see dem.stepper.)"""
     h = 0.5 * dt * inv_mass[i]
     hi = dt * inv_inertia[i]
     moved = 0.0

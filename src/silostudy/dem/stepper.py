@@ -4,45 +4,55 @@
 since the last neighbour-list build; the caller rebuilds the list and calls again with
 `start_mid=True`, which finishes that step (forces and kick) before going on. So a run is the same
 sequence of operations however it is cut into calls (the basis of bit-identical resume).
+
+Every kernel takes the bundles whole (silostudy.dem.state: g grains, p pairs, run, work;
+walls: silostudy.dem.walls.Walls; c: silostudy.dem.contact.Contact). Inside a `prange` loop,
+Numba 0.68 loses writes made through a named tuple's attribute (reads are right; see
+silostudy.dem.state): the parallel loops here write only to arrays unpacked before the loop, and
+call the per-block and per-grain helpers that write through bundles as compiled functions, not
+inlined ones (tests/test_engine.py checks that the writes land).
 """
 from __future__ import annotations
 
 from numba import prange
 
-from .jit import kernel
-
 from .integrate import drift, rotate_quaternions
-from .pairs import pair_row
+from .jit import kernel
+from .pairs import pair_block
 from .walls import wall_forces_on_grain
 
 
 @kernel(parallel=True)
-def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
-                   pos, vpred, wpred, force, torque, radius, mass,
-                   row_start, partner, pair_xi, acc, store, pair_force, pair_half,
-                   wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-                   wall_force, dissipated, vel, inv_mass, kick_dt, mono_r_eff, mono_m_eff, track,
-                   wall_near):
+def compute_forces(g, p, walls, c, run, work, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
-    `acc` has one (n, 6) accumulator per block of rows (its first axis fixes the blocks). With
-    kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass. With
-    `track` false no dissipation is booked; mono_r_eff > 0: all grains alike (see pair_row);
-    `wall_near[i]`: the walls grain i may touch before the next list build (walls.walls_near).
+    work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks).
+    With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass.
     """
-    n = pos.shape[0]
+    n = g.pos.shape[0]
+    acc = work.acc
+    batch = work.batch
+    batch_index = work.batch_index
+    row = work.row
+    force = g.force
+    torque = g.torque
+    vel = g.vel
+    dissipated = g.dissipated
+    mass = g.mass
+    inv_mass = g.inv_mass
+    wall_near = g.wall_near
+    dt = run.dt
+    track = run.track
+    gx = run.gx
+    gy = run.gy
+    gz = run.gz
     blocks = acc.shape[0]
     for b in prange(blocks):
         lo = b * n // blocks
         hi = (b + 1) * n // blocks
         a = acc[b]
         a[:, :] = 0.0
-        for i in range(lo, hi):
-            d = pair_row(i, pos, vpred, wpred, radius, mass, row_start, partner,
-                                      pair_xi, a, store, pair_force, pair_half, y_eff, g_eff,
-                                      beta, mu, dt, mono_r_eff, mono_m_eff, track)
-            if track:
-                dissipated[i] += d
+        pair_block(lo, hi, g, p, c, run, a, batch[b], batch_index[b], row[b])
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -58,10 +68,7 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
             ty += acc[b, i, 4]
             tz += acc[b, i, 5]
         if wall_near[i] != 0:
-            wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(
-                i, pos, vpred, wpred, radius, mass, wall_kind, wall_point, wall_normal, wall_r_in,
-                wall_r_out, wall_omega, wall_xi, wall_force, y_eff, g_eff, beta, mu, dt, track,
-                wall_near[i])
+            wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(i, g, walls, c, dt, track)
             fx += wfx
             fy += wfy
             fz += wfz
@@ -88,13 +95,14 @@ def compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu,
 
 
 @kernel(parallel=True)
-def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
-            pos, vel, omega, vpred, wpred, force, torque, radius, mass, inv_mass, inv_inertia,
-            pos_build, row_start, partner, pair_xi, acc, store, pair_force, pair_half,
-            wall_kind, wall_point, wall_normal, wall_r_in, wall_r_out, wall_omega, wall_xi,
-            wall_force, dissipated, quat, mono_r_eff, mono_m_eff, track, wall_near):
+def advance(nsteps, start_mid, g, p, walls, c, run, work):
     """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
-    n = pos.shape[0]
+    n = g.pos.shape[0]
+    pos, vel, omega, vpred, wpred = g.pos, g.vel, g.omega, g.vpred, g.wpred
+    force, torque, inv_mass, inv_inertia = g.force, g.torque, g.inv_mass, g.inv_inertia
+    pos_build = work.pos_build
+    dt = run.dt
+    limit2 = run.limit2
     done = 0
     for s in range(nsteps):
         if s > 0 or not start_mid:
@@ -102,14 +110,10 @@ def advance(nsteps, start_mid, dt, gx, gy, gz, y_eff, g_eff, beta, mu, limit2,
             for i in prange(n):
                 moved += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
                                inv_inertia, pos_build, limit2)
-            if quat.shape[0] > 0:
-                rotate_quaternions(quat, omega, dt)
+            if g.quat.shape[0] > 0:
+                rotate_quaternions(g.quat, omega, dt)
             if moved > 0:
                 return done, True
-        compute_forces(dt, gx, gy, gz, y_eff, g_eff, beta, mu, pos, vpred, wpred, force, torque,
-                       radius, mass, row_start, partner, pair_xi, acc, store, pair_force,
-                       pair_half, wall_kind, wall_point, wall_normal, wall_r_in,
-                       wall_r_out, wall_omega, wall_xi, wall_force, dissipated, vel, inv_mass, dt,
-                       mono_r_eff, mono_m_eff, track, wall_near)
+        compute_forces(g, p, walls, c, run, work, run.dt)
         done += 1
     return done, False

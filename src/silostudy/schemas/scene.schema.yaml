@@ -58,19 +58,7 @@ properties:
       - required: [packing]
   walls:
     type: array
-    items:
-      type: object
-      additionalProperties: false
-      required: [type]
-      properties:
-        type: {enum: [plane, cylinder]}
-        point: {$ref: "#/$defs/vec3"}
-        normal: {$ref: "#/$defs/vec3"}
-        axis: {$ref: "#/$defs/vec3"}
-        inner_radius: {type: number, minimum: 0, description: "m, >= 0: a hole (orifice) of this radius"}
-        outer_radius: {type: number, exclusiveMinimum: 0, description: "m, > 0: a disc or annulus"}
-        radius: {type: number, exclusiveMinimum: 0, description: "m, > 0 (cylinder)"}
-        rotation_frequency: {type: number, description: "Hz, about the normal (plane) or axis (cylinder)"}
+    description: "walls of the kinds in silostudy.dem.wallkinds (the items' schema comes from that table)"
   outputs:
     type: object
     additionalProperties: false

@@ -16,7 +16,8 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
-from ..dem.engine import ContactParameters, Engine
+from ..dem.contact import Contact
+from ..dem.engine import Engine
 from ..dem.watchdog import SimulationError, diagnose
 from ..io import SnapshotWriter, load_checkpoint, save_checkpoint, write_netcdf
 from ..progress import Progress
@@ -63,7 +64,7 @@ def _set_threads(study: Study) -> None:
 def _engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
             contact_output=False) -> Engine:
     m = study.material
-    contact = ContactParameters.of(m)
+    contact = Contact.of(m)
     return Engine(pos, study.radius, m.density, contact, walls or silo_walls(study.silo_radius),
                   study.time_step, (0.0, 0.0, -G), vel, omega, skin=study.skin, sink_z=sink_z,
                   contact_output=contact_output, energy_books=False)   # nothing reads them

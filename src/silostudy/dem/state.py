@@ -1,0 +1,71 @@
+"""The state bundles the kernels take whole (named tuples of arrays and scalars, as pyro2 passes
+its state array): grains, the pair list with its springs, run constants, and scratch space. The
+walls (silostudy.dem.walls.Walls) and the contact law (silostudy.dem.contact.Contact) are bundles
+of their own. The engine (plain Python) owns the arrays and rebuilds the tuples when it replaces
+them (at every neighbour-list build).
+
+A Numba pitfall (0.68): inside a `prange` loop, also in functions inlined into it, a write through
+a named tuple's attribute (`g.force[i, 0] = f`) is lost, while reads are right and plain tuples
+and integer indexing work. Parallel kernels therefore unpack the arrays they write before the
+loop, or call compiled (not inlined) helpers that take the bundles (silostudy.dem.stepper).
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Grains(NamedTuple):
+    """Per-grain arrays, one row a grain (SI)."""
+
+    pos: np.ndarray          # (n, 3) m
+    vel: np.ndarray          # (n, 3) m/s at the full step (the half step inside a step)
+    omega: np.ndarray        # (n, 3) rad/s at the half step
+    vpred: np.ndarray        # (n, 3) predicted full-step velocities (velocity-dependent forces)
+    wpred: np.ndarray        # (n, 3) predicted full-step angular velocities
+    force: np.ndarray        # (n, 3) N
+    torque: np.ndarray       # (n, 3) N m
+    radius: np.ndarray       # (n,) m
+    mass: np.ndarray         # (n,) kg
+    inv_mass: np.ndarray     # (n,) 1/kg
+    inv_inertia: np.ndarray  # (n,) 1/(kg m^2)
+    dissipated: np.ndarray   # (n,) J (booked only with Run.track)
+    quat: np.ndarray         # (n, 4) orientation, or (0, 4) when the scene has none
+    wall_xi: np.ndarray      # (n, walls, 3) m: grain-wall tangential springs
+    wall_force: np.ndarray   # (n, walls, 3) N, or (0, walls, 3) without contact output
+    wall_near: np.ndarray    # (n,) int64: bit w set when grain i may touch wall w
+
+
+class Pairs(NamedTuple):
+    """The half Verlet list (CSR: partners j > i of row i) and the arrays aligned with it."""
+
+    row_start: np.ndarray    # (n + 1,) int64
+    partner: np.ndarray      # (pairs,) int64
+    xi: np.ndarray           # (pairs, 3) m: tangential springs
+    force: np.ndarray        # (pairs, 3) N on i, or (0, 3) without contact output
+    half: np.ndarray         # (pairs,) m: overlap / 2, -1 when apart (contact output only)
+
+
+class Run(NamedTuple):
+    """Scalars and switches of a run."""
+
+    dt: float                # s
+    gx: float                # gravity (m/s^2)
+    gy: float
+    gz: float
+    limit2: float            # (half the skin)^2, m^2: a grain that moved more asks a rebuild
+    mono_r_eff: float        # > 0: all grains alike, the pair's reduced radius (m)
+    mono_m_eff: float        # and reduced mass (kg)
+    store: bool              # keep contact forces (snapshots with contacts)
+    track: bool              # book dissipated energy (energy output)
+
+
+class Work(NamedTuple):
+    """Scratch space, reused from call to call."""
+
+    acc: np.ndarray          # (blocks, n, 6): one force/torque accumulator per block of rows
+    pos_build: np.ndarray    # (n, 3) m: positions at the last list build
+    batch: np.ndarray        # (blocks, COLUMNS, BATCH) float64: gathered contacts
+    batch_index: np.ndarray  # (blocks, 2, BATCH) int64: their pair and row
+    row: np.ndarray          # (blocks, 8) float64: a row's running sum

@@ -1,0 +1,232 @@
+"""The kinds of wall, in one table: each kind's closest-point kernel, its parameters as named
+columns, its scene-schema entry, and its surface for export and its trace for drawing.
+
+Adding a kind (a cone, a hopper) means one new `WallKind` in KINDS, and its test: the kernels
+dispatch over KINDS (silostudy.dem.walls), the scene schema lists them (silostudy.validate), the
+VTK export triangulates their surfaces and the movie draws their traces in the plane y = 0. A
+kind may also be registered from outside with `register(kind)` before silostudy.dem.walls is
+imported (tests/test_walls.py does so with a test-only kind).
+
+Geometry of every kind: a `point` p, a unit `axis` a (the normal of a plate), up to PARAMS named
+lengths, and an angular speed omega about the axis through p. The closest-point kernel takes
+(px, py, pz, ax, ay, az, p0, p1, p2, x, y, z) and returns (cx, cy, cz, valid): the point of the
+wall nearest to (x, y, z), and False when there is none (a grain on a cylinder's axis).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .jit import kernel
+
+#: columns of the per-wall parameter array (the widest kind)
+PARAMS = 3
+
+
+@dataclass(frozen=True)
+class WallKind:
+    """One kind of wall (see the module docstring)."""
+
+    name: str                       # the scene's `type`
+    axis_key: str                   # the scene key of its axis ("normal" for a plate)
+    axis_required: bool             # else the axis defaults to +z
+    params: tuple[str, ...]         # named columns, in m: their scene keys
+    defaults: dict                  # scene defaults of optional parameters
+    closest: Callable               # the Numba closest-point kernel
+    schema: dict                    # JSON-schema properties of its parameters
+    surface: Callable               # (point, axis, params, extent) -> (points (n, 3), triangles)
+    trace: Callable                 # (point, axis, params, extent) -> [(x array, z array)] at y = 0
+    reach: Callable = field(default=lambda params: math.inf)   # farthest surface point from
+    #                                                             the axis (m): surface speeds
+    check: Callable = field(default=lambda params, key: None)   # raises ConfigError if bad
+
+    def params_of(self, doc: dict, key: str) -> tuple[float, ...]:
+        """The parameter row of a scene entry (ConfigError names the key when one is missing)."""
+        from ..validate import ConfigError
+        out = []
+        for name in self.params:
+            if name in doc:
+                out.append(float(doc[name]))
+            elif name in self.defaults:
+                out.append(float(self.defaults[name]))
+            else:
+                raise ConfigError(f"key '{key}.{name}': missing, it is required for a "
+                                  f"{self.name}")
+        self.check(out, key)
+        return tuple(out)
+
+
+# ------------------------------------------------------------------------------------- plate
+@kernel(inline="always")
+def plate_closest(px, py, pz, ax, ay, az, r_in, r_out, _unused, x, y, z):
+    """The plane through p with normal a, restricted to the annulus r_in <= rho <= r_out around
+    p: the closest point is on the face or, over the hole, on the circular rim (the orifice edge),
+    or beyond r_out on the outer edge."""
+    dx = x - px
+    dy = y - py
+    dz = z - pz
+    h = dx * ax + dy * ay + dz * az
+    qx = dx - h * ax
+    qy = dy - h * ay
+    qz = dz - h * az
+    rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+    if rho < r_in:
+        if rho == 0.0:
+            # centre on the axis: every rim point is as close; take one (measure zero)
+            ex, ey, ez = (1.0, 0.0, 0.0) if abs(ax) < 0.9 else (0.0, 1.0, 0.0)
+            e_h = ex * ax + ey * ay + ez * az
+            qx, qy, qz = ex - e_h * ax, ey - e_h * ay, ez - e_h * az
+            rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+        s = r_in / rho
+        return px + s * qx, py + s * qy, pz + s * qz, True
+    if rho > r_out:
+        s = r_out / rho
+        return px + s * qx, py + s * qy, pz + s * qz, True
+    return px + qx, py + qy, pz + qz, True
+
+
+def _frame(axis):
+    """Two unit vectors perpendicular to `axis` and to each other."""
+    a = np.asarray(axis, dtype=float)
+    e = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = e - (e @ a) * a
+    u /= np.linalg.norm(u)
+    return u, np.cross(a, u)
+
+
+def _ring(point, axis, radius, n):
+    u, v = _frame(axis)
+    t = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
+    return np.asarray(point) + radius * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+
+
+def plate_surface(point, axis, params, extent, n: int = 72):
+    """The annulus as triangles; an unbounded plate is cut at the grains' extent (m)."""
+    r_in, r_out = params[0], min(params[1], extent)
+    inner = _ring(point, axis, max(r_in, 1e-9), n)
+    outer = _ring(point, axis, r_out, n)
+    a = np.arange(n)
+    b = (a + 1) % n
+    tri = np.concatenate([np.c_[a, b, n + a], np.c_[b, n + b, n + a]])
+    return np.concatenate([inner, outer]), tri
+
+
+def _axis_is_z(axis) -> bool:
+    return abs(abs(float(np.asarray(axis)[2])) - 1.0) < 1e-9
+
+
+def plate_trace(point, axis, params, extent):
+    """A horizontal plate (normal along z) cut by the plane y = 0: two segments, the hole
+    between them."""
+    if not _axis_is_z(axis):
+        return []
+    x0, z0 = float(point[0]), float(point[2])
+    r_in, r_out = params[0], min(params[1], extent)
+    return [(np.array([x0 - r_out, x0 - r_in]), np.array([z0, z0])),
+            (np.array([x0 + r_in, x0 + r_out]), np.array([z0, z0]))]
+
+
+def _check_plate(params, key):
+    from ..validate import ConfigError
+    if params[1] <= params[0]:
+        raise ConfigError(f"key '{key}.outer_radius': {params[1]}; allowed: > inner_radius "
+                          f"({params[0]} m)")
+
+
+PLATE_KIND = WallKind(
+    name="plane", axis_key="normal", axis_required=True, params=("inner_radius", "outer_radius"),
+    defaults={"inner_radius": 0.0, "outer_radius": math.inf}, closest=plate_closest,
+    schema={"inner_radius": {"type": "number", "minimum": 0,
+                             "description": "m, >= 0: a hole (orifice) of this radius"},
+            "outer_radius": {"type": "number", "exclusiveMinimum": 0,
+                             "description": "m, > 0: a disc or annulus"}},
+    surface=plate_surface, trace=plate_trace, reach=lambda params: params[1], check=_check_plate)
+
+
+# ---------------------------------------------------------------------------------- cylinder
+@kernel(inline="always")
+def cylinder_closest(px, py, pz, ax, ay, az, radius, _u1, _u2, x, y, z):
+    """The inside of the infinite cylinder of `radius` about the axis through p along a."""
+    dx = x - px
+    dy = y - py
+    dz = z - pz
+    h = dx * ax + dy * ay + dz * az
+    qx = dx - h * ax
+    qy = dy - h * ay
+    qz = dz - h * az
+    rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+    if rho == 0.0:
+        return 0.0, 0.0, 0.0, False
+    s = radius / rho
+    return px + h * ax + s * qx, py + h * ay + s * qy, pz + h * az + s * qz, True
+
+
+def cylinder_surface(point, axis, params, extent, n: int = 72, height: tuple = (0.0, 1.0)):
+    """The lateral surface between the heights `height` (m along the axis from the point)."""
+    a = np.asarray(axis, dtype=float)
+    lo = _ring(np.asarray(point) + height[0] * a, a, params[0], n)
+    hi = _ring(np.asarray(point) + height[1] * a, a, params[0], n)
+    k = np.arange(n)
+    m = (k + 1) % n
+    tri = np.concatenate([np.c_[k, m, n + k], np.c_[m, n + m, n + k]])
+    return np.concatenate([lo, hi]), tri
+
+
+def cylinder_trace(point, axis, params, extent, height: tuple = (0.0, 1.0)):
+    """A vertical cylinder cut by the plane y = 0: two vertical lines."""
+    if not _axis_is_z(axis):
+        return []
+    x0 = float(point[0])
+    z = np.array([float(point[2]) + height[0], float(point[2]) + height[1]])
+    return [(np.full(2, x0 - params[0]), z), (np.full(2, x0 + params[0]), z)]
+
+
+CYLINDER_KIND = WallKind(
+    name="cylinder", axis_key="axis", axis_required=False, params=("radius",), defaults={},
+    closest=cylinder_closest,
+    schema={"radius": {"type": "number", "exclusiveMinimum": 0, "description": "m, > 0"}},
+    surface=cylinder_surface, trace=cylinder_trace, reach=lambda params: params[0])
+
+
+#: every kind; a kind's code is its index here
+KINDS: list[WallKind] = [PLATE_KIND, CYLINDER_KIND]
+PLATE = 0
+CYLINDER = 1
+
+
+def register(kind: WallKind) -> int:
+    """Add a kind (before silostudy.dem.walls is imported); returns its code."""
+    import sys
+    if "silostudy.dem.walls" in sys.modules:
+        raise RuntimeError("register wall kinds before silostudy.dem.walls is imported: its "
+                           "kernels dispatch over the kinds known then")
+    KINDS.append(kind)
+    return len(KINDS) - 1
+
+
+def kind_named(name: str) -> tuple[int, WallKind]:
+    for code, k in enumerate(KINDS):
+        if k.name == name:
+            return code, k
+    raise KeyError(name)
+
+
+def walls_schema() -> dict:
+    """The JSON-schema item of the scene's `walls` list, from the table."""
+    props = {"type": {"enum": [k.name for k in KINDS]},
+             "point": {"$ref": "#/$defs/vec3"},
+             "rotation_frequency": {"type": "number",
+                                    "description": "Hz, about the normal (plane) or axis"}}
+    branches = []
+    for k in KINDS:
+        props[k.axis_key] = {"$ref": "#/$defs/vec3"}
+        props.update(k.schema)
+        required = [p for p in k.params if p not in k.defaults]
+        branches.append({"if": {"properties": {"type": {"const": k.name}}},
+                         "then": {"required": required + ([k.axis_key] if k.axis_required
+                                                          else [])}})
+    return {"type": "object", "additionalProperties": False, "required": ["type"],
+            "properties": props, "allOf": branches}
