@@ -27,7 +27,7 @@ import numpy as np
 from silostudy.bench import bench_study, best_rate, print_and_save
 from silostudy.silo.config import study_from_dict
 from silostudy.silo.geometry import silo_walls
-from silostudy.silo.protocol import _engine, fill
+from silostudy.silo.protocol import fill, silo_engine
 
 HERE = Path(__file__).parent
 
@@ -58,7 +58,7 @@ def silostudy_rate(study, filled, steps: int, threads: int, skin: float | None =
     numba.set_num_threads(threads)
     if skin is not None:
         study = study_from_dict(bench_study(len(filled.position), skin))
-    e = _engine(study, filled.position.values, filled.velocity.values,
+    e = silo_engine(study, filled.position.values, filled.velocity.values,
                 filled.angular_velocity.values, silo_walls(study.silo_radius))
     e.run(200)
     return best_rate(e, steps)
@@ -69,7 +69,7 @@ def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000)
     `silostudy bench --scene discharge` scene), timed after `develop` steps of flow."""
     import numba
     numba.set_num_threads(threads)
-    e = _engine(study, filled.position.values, filled.velocity.values,
+    e = silo_engine(study, filled.position.values, filled.velocity.values,
                 filled.angular_velocity.values,
                 silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0), sink_z=-3 * study.diameter)
     e.run(develop)

@@ -27,7 +27,7 @@ def main() -> None:
     from silostudy.runner import SNAPSHOT_FIELDS, snapshot_values
     from silostudy.silo.config import study_from_dict
     from silostudy.silo.geometry import silo_walls
-    from silostudy.silo.protocol import _engine, fill
+    from silostudy.silo.protocol import fill, silo_engine
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -41,7 +41,7 @@ def main() -> None:
     state = (filled.position.values, filled.velocity.values, filled.angular_velocity.values)
 
     def build(walls=None, **kw):
-        e = _engine(study, *state, walls or silo_walls(study.silo_radius), **kw)
+        e = silo_engine(study, *state, walls or silo_walls(study.silo_radius), **kw)
         return e
 
     def timed(e, per_chunk=None, chunk=100):

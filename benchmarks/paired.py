@@ -30,15 +30,19 @@ def one(bed: str, skin: float) -> float:
     from silostudy.bench import bench_study, best_rate
     from silostudy.silo.config import study_from_dict
     from silostudy.silo.geometry import silo_walls
-    from silostudy.silo.protocol import _engine, fill
+    from silostudy.silo.protocol import fill
+    try:
+        from silostudy.silo.protocol import silo_engine
+    except ImportError:       # versions before the silo's engine builder was public
+        from silostudy.silo.protocol import _engine as silo_engine
 
     study = study_from_dict(bench_study(4000, skin))
     if not Path(bed).exists():
         fill(study, 1, bed, log=open(os.devnull, "w"))
     f = xr.load_dataset(bed)
     numba.set_num_threads(1)
-    e = _engine(study, f.position.values, f.velocity.values, f.angular_velocity.values,
-                silo_walls(study.silo_radius))
+    e = silo_engine(study, f.position.values, f.velocity.values, f.angular_velocity.values,
+                    silo_walls(study.silo_radius))
     e.run(300)
     return best_rate(e, 2000)
 

@@ -27,7 +27,7 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
     from silostudy.bench import bench_study, best_rate
     from silostudy.silo.config import study_from_dict
     from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
-    from silostudy.silo.protocol import _engine, fill
+    from silostudy.silo.protocol import fill, silo_engine
 
     numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
     doc = bench_study(n)
@@ -46,7 +46,7 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
     rows = []
     for threads in (1, 2):
         numba.set_num_threads(threads)
-        e = _engine(study, pos, vel, omega, silo_walls(rc))
+        e = silo_engine(study, pos, vel, omega, silo_walls(rc))
         e.run(20)
         rate = best_rate(e, steps)
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

@@ -77,3 +77,21 @@ def test_rigid_rotation_gives_omega_r_and_small_kinetic_stress():
     assert np.allclose(v_theta[bulk], omega * r[bulk], rtol=0.01)
     bound = cg.density * (omega * cg.cutoff) ** 2
     assert np.all(np.abs(cg.kinetic_stress[bulk]).max(axis=-1) < bound[bulk])
+
+
+def test_results_read_before_the_call_that_makes_them_name_that_call():
+    from silostudy.cg.axisymmetric import TimeAverage
+    cg = AxisymmetricCG(Grid.uniform(0.03, 0.0, 0.05, 5, 5), R)
+    with pytest.raises(RuntimeError, match=r"density is read before compute\(pos, vel, mass\)"):
+        cg.density
+    avg = TimeAverage(cg)
+    with pytest.raises(RuntimeError, match=r"add\(pos, vel, mass\) for each frame, then conclude"):
+        avg.mean
+    pos = np.array([[0.01, 0.0, 0.02]])
+    avg.add(pos, np.zeros_like(pos), M)
+    with pytest.raises(RuntimeError, match=r"before conclude\(\) was called"):
+        avg.mean
+    avg.conclude()
+    assert avg.mean["density"].sum() > 0
+    with pytest.raises(RuntimeError, match="contact_stress"):
+        cg.contact_stress

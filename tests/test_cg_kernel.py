@@ -47,3 +47,20 @@ def test_segment_integral_matches_brute_force_quadrature():
         assert got == pytest.approx(ref, abs=1e-6 * norm)
         checked += ref > 0
     assert checked > 50
+
+
+def test_an_edited_cg_source_drops_the_cached_kernels(tmp_path):
+    """cg/ inlines kernel.py into cached ring sums: a change of any of its sources must drop the
+    cache (silostudy.dem.jit.drop_stale_cache), as for dem/."""
+    from silostudy.dem.jit import drop_stale_cache
+    pkg = tmp_path / "pkg"
+    (pkg / "__pycache__").mkdir(parents=True)
+    (pkg / "kernel.py").write_text("x = 1\n")
+    drop_stale_cache(pkg)
+    stale = pkg / "__pycache__" / "rings.f-1.py311.nbi"
+    stale.write_text("cached")
+    drop_stale_cache(pkg)            # nothing changed: the cache stays
+    assert stale.exists()
+    (pkg / "kernel.py").write_text("x = 2\n")
+    drop_stale_cache(pkg)            # an inlined source changed: the cache goes
+    assert not stale.exists()

@@ -7,7 +7,7 @@ import pytest
 from silostudy.cg.axisymmetric import AxisymmetricCG, Grid
 from silostudy.silo.config import study_from_dict
 from silostudy.silo.geometry import silo_walls
-from silostudy.silo.protocol import _engine, fill
+from silostudy.silo.protocol import fill, silo_engine
 
 G = 9.81
 DOC = {"study": "static",
@@ -23,7 +23,7 @@ def bed(tmp_path_factory):
     study = study_from_dict(DOC)
     path = tmp_path_factory.mktemp("static") / "fill.nc"
     filled = fill(study, 1, path, log=open(os.devnull, "w"))
-    e = _engine(study, filled.position.values, filled.velocity.values,
+    e = silo_engine(study, filled.position.values, filled.velocity.values,
                 filled.angular_velocity.values, silo_walls(study.silo_radius), contact_output=True)
     e.run(2000)
     first, second, force, point = e.contacts()

@@ -164,3 +164,27 @@ def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatc
     np.testing.assert_array_equal(fast.pos, slow.pos)
     np.testing.assert_array_equal(fast.omega, slow.omega)
     np.testing.assert_array_equal(fast.wall_xi, slow.wall_xi)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_every_array_the_parallel_kernels_write_lands(threads):
+    """Forces, torques, springs (pair and wall), dissipation and the fused kick are written from
+    inside prange loops through the state bundles (Numba loses writes through a named tuple's
+    attribute there, silostudy.dem.state): after one step each must hold what a step puts in."""
+    import numba
+    from silostudy.dem.walls import WallSet
+    numba.set_num_threads(threads)
+    try:
+        w = WallSet()
+        w.add_plate((0, 0, 0), (0, 0, 1))
+        m = material(mu=0.5)
+        pos = [[0.0, 0.0, 0.999 * RADIUS], [2 * RADIUS * 0.999, 0.0, RADIUS * 0.999]]
+        e = engine(pos, m, w, dt=1e-6, gravity=(0, 0, -9.81), vel=[[0.1, 0, 0], [-0.1, 0.05, 0]],
+                   energy_books=True)
+        v0 = e.vel.copy()
+        e.run(1)
+        assert np.all(np.abs(e.force[:, 0]) > 0) and np.all(np.abs(e.torque).sum(axis=1) > 0)
+        assert np.abs(e.pair_xi).sum() > 0 and np.abs(e.wall_xi).sum() > 0
+        assert e.dissipated.sum() > 0 and not np.array_equal(e.vel, v0)
+    finally:
+        numba.set_num_threads(1)

@@ -16,14 +16,6 @@ import time
 from pathlib import Path
 
 
-#: particle-steps/s per core used for cost estimates when no measurement is at hand: the serial
-#: figure of the discharge benchmark (7.1e6; settled bed 7.5e6), measured on the 2-core development
-#: machine on 2026-12-13
-REFERENCE_RATE = 7.0e6
-#: where `make bench` saves its result (`--save`) and `silostudy check` looks for it
-LAST_RESULT = Path("results") / "bench" / "last.json"
-
-
 def bench_study(n: int, skin: float = 0.1) -> dict:
     """The study config of the benchmark scene for N grains (neighbour skin in grain diameters)."""
     rc = 0.0475
@@ -42,17 +34,6 @@ def bench_study(n: int, skin: float = 0.1) -> dict:
         "discharge": {"duration": 1.0},
         "sweep": {"diameters": [0.03], "frequencies": [1.0]},
     }
-
-
-def measured_rate():
-    """(rate, source) of the last saved serial settled benchmark, or (None, None)."""
-    try:
-        r = json.loads(LAST_RESULT.read_text())
-        if r.get("threads") == 1:
-            return float(r["particle_steps_per_s"]), f"silostudy bench, {r.get('date', '?')}"
-    except (OSError, ValueError, KeyError):
-        pass
-    return None, None
 
 
 def print_and_save(figures: dict, path: str | None) -> None:
@@ -89,7 +70,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
     from .dem.walls import WallSet
     from .silo.config import study_from_dict
     from .silo.geometry import silo_walls
-    from .silo.protocol import _engine, fill
+    from .silo.protocol import fill, silo_engine
 
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     study = study_from_dict(bench_study(n, skin))
@@ -102,7 +83,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
     if scene == "discharge":
         walls = silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0)
         sink = -3 * study.diameter
-    engine = _engine(study, filled.position.values, filled.velocity.values,
+    engine = silo_engine(study, filled.position.values, filled.velocity.values,
                      filled.angular_velocity.values, walls, sink_z=sink)
     engine.run(10)  # compiled already by the fill; warm caches
     grains_before = engine.n
@@ -126,6 +107,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
     pairs = (time.perf_counter() - t3) / reps * steps
     engine.w = saved_walls
     rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    contacts = 0.5 * engine.contacts_per_grain() * engine.n
     return {
         "scene": scene, "particles": n, "skin_over_d": skin, "grains_at_end": engine.n, "steps": steps,
         "threads": threads, "threading_layer": numba.threading_layer(),
@@ -133,6 +115,7 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
         "wall_time_s": elapsed, "setup_time_s": setup,
         "contacts_per_grain": engine.contacts_per_grain(),
         "neighbour_pairs_per_grain": len(engine.partner) / max(engine.n, 1),
+        "ns_per_contact": pairs / steps / max(contacts, 1.0) * 1e9,
         "neighbour_rebuilds": engine.rebuilds - rebuilds0,
         "peak_rss_mb": rss_kb / 1024.0,
         "breakdown_s": {"neighbour_search": rebuild_time,
@@ -157,6 +140,7 @@ def main(args) -> None:
               f"({result['steps_per_s']:.4g} steps/s, N = {args.particles}, "
               f"{args.threads} thread(s), {result['threading_layer']})")
         print(f"contacts per grain {result['contacts_per_grain']:.2f}, neighbour rebuilds "
-              f"{result['neighbour_rebuilds']}, peak RSS {result['peak_rss_mb']:.0f} MB")
+              f"{result['neighbour_rebuilds']}, peak RSS {result['peak_rss_mb']:.0f} MB, "
+              f"{result['ns_per_contact']:.1f} ns per grain-grain contact")
         for k, v in result["breakdown_s"].items():
             print(f"  {k:26s} {v:8.3f} s")

@@ -1,14 +1,13 @@
 """`silostudy export-vtk`: snapshots as VTK files for ParaView or OVITO (via meshio).
 
 One VTU file of points per snapshot (grain centres; point data radius, velocity, angular velocity,
-grain id; removed grains are left out), the walls as one surface (`walls.vtu`: the bottom plate
-with its orifice and the lateral cylinder), and a ParaView `.pvd` collection listing the frames
-with their times. Open `snapshots.pvd` in ParaView and use a Glyph filter (sphere, scale by
+grain id; removed grains are left out), the walls as one surface (`walls.vtu`: each wall's kind
+triangulates itself, silostudy.dem.wallkinds; cell data `wall` is the wall's index), and a
+ParaView `.pvd` collection listing the frames with their times. Open `snapshots.pvd` in ParaView and use a Glyph filter (sphere, scale by
 radius) to see the grains.
 """
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -16,21 +15,15 @@ import meshio
 import numpy as np
 import xarray as xr
 
+from .silo.geometry import walls_of
 from .validate import ConfigError
 
 
-def silo_surface(radius: float, height: float, orifice_diameter: float, n: int = 72) -> meshio.Mesh:
-    """Triangles of the bottom annulus (z = 0, hole of the orifice) and the lateral cylinder."""
-    t = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
-    ring = lambda r, z: np.c_[r * np.cos(t), r * np.sin(t), np.full(n, z)]
-    inner = max(0.5 * orifice_diameter, 1e-9)
-    pts = np.concatenate([ring(inner, 0.0), ring(radius, 0.0), ring(radius, height)])
-    tri = []
-    for k in range(n):
-        a, b = k, (k + 1) % n
-        tri += [[a, b, n + a], [b, n + b, n + a]]                  # bottom annulus
-        tri += [[n + a, n + b, 2 * n + a], [n + b, 2 * n + b, 2 * n + a]]   # lateral wall
-    return meshio.Mesh(pts, [("triangle", np.array(tri))])
+def walls_surface(attrs: dict) -> meshio.Mesh:
+    """The walls of a snapshot file as one triangle mesh (silostudy.silo.geometry.walls_of)."""
+    walls, extent = walls_of(attrs)
+    pts, tri, owner = walls.surfaces(extent)
+    return meshio.Mesh(pts, [("triangle", tri)], cell_data={"wall": [owner]})
 
 
 def export_vtk(snapshots: str | Path, out: str | Path) -> list[Path]:
@@ -57,10 +50,8 @@ def export_vtk(snapshots: str | Path, out: str | Path) -> list[Path]:
         target = out / f"frame_{k:05d}.vtu"
         meshio.write(target, mesh)
         frames.append(target)
-    if "silo_radius" in ds.attrs:
-        meshio.write(out / "walls.vtu", silo_surface(float(ds.attrs["silo_radius"]),
-                                                     float(ds.attrs["silo_height"]),
-                                                     float(ds.attrs.get("orifice_diameter", 0.0))))
+    if "silo_radius" in ds.attrs or "walls" in ds.attrs:
+        meshio.write(out / "walls.vtu", walls_surface(ds.attrs))
     root = ET.Element("VTKFile", type="Collection", version="0.1")
     coll = ET.SubElement(root, "Collection")
     for t, frame in zip(ds.time.values, frames):

@@ -54,7 +54,8 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, l
     k_energy = interval_steps(scene.outputs.energy_interval, dt, total)
     fields = [f for f in scene.outputs.fields]
     attrs = {"scene": scene.source, "time_step": dt, "duration": scene.duration,
-             "n_grains": engine.n_total}
+             "n_grains": engine.n_total, "grain_radius": scene.radius,
+             "walls": scene.walls.to_docs()}
     writer = SnapshotWriter(out / "trajectory.nc", engine.n_total,
                             {f: SNAPSHOT_FIELDS[f] for f in fields}, attrs)
     energy_rows: list[dict] = []

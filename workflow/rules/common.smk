@@ -4,6 +4,8 @@ import sys
 
 import yaml
 
+from silostudy import cost
+from silostudy.cost import discharge_minutes
 from silostudy.plan import Precision
 from silostudy.silo.config import physics_doc, study_from_dict
 from silostudy.validate import ConfigError
@@ -72,17 +74,11 @@ def planned_cg_dirs(wildcards=None):
 HAS_FIELDS = bool(SNAPSHOT_RUNS)
 
 
-def estimated_minutes(n_steps_fraction=1.0):
-    """Runtime estimate for the cluster profile: N * steps / reference throughput, doubled."""
-    from silostudy.bench import REFERENCE_RATE
-    steps = STUDY.duration / STUDY.time_step
-    return max(10, int(2 * STUDY.count * steps * n_steps_fraction / REFERENCE_RATE / 60 / THREADS))
+def estimated_minutes(fraction=1.0):
+    """Cluster runtime of a discharge (fraction 0.5: a fill) job (silostudy.cost)."""
+    return discharge_minutes(STUDY, THREADS, fraction)
 
 
 def cg_minutes():
-    """Runtime estimate of one coarse-graining job for the cluster profile: snapshots x N x the
-    measured cost per grain and frame (~1e-4 s, ~4.4e-4 s with the contact stress), doubled."""
-    snaps = STUDY.snapshots
-    frames = (STUDY.duration - snaps.get("start", 0.0)) / snaps.get("interval", 0.1)
-    per_grain = 4.4e-4 if snaps.get("contacts", False) else 1.0e-4
-    return max(10, int(2 * frames * STUDY.count * per_grain / 60))
+    """Cluster runtime of a coarse-graining job (silostudy.cost)."""
+    return cost.cg_minutes(STUDY)

@@ -81,40 +81,48 @@ class AxisymmetricCG:
         return self
 
     # results -------------------------------------------------------------------------------
+    def _get(self, name: str) -> np.ndarray:
+        if name not in self._f:
+            missing = ("compute(pos, vel, mass, contacts)" if name == "contact_stress" and self._f
+                       else "compute(pos, vel, mass)")
+            raise RuntimeError(f"AxisymmetricCG.{name} is read before {missing} was called")
+        return self._f[name]
+
     @property
     def density(self) -> np.ndarray:
-        return self._f["density"]
+        return self._get("density")
 
     @property
     def volume_fraction(self) -> np.ndarray:
-        return self._f["density"] / self.grain_density
+        return self._get("density") / self.grain_density
 
     @property
     def momentum(self) -> np.ndarray:
         """(r, z, 3): P_r, P_theta, P_z."""
-        return self._f["momentum"]
+        return self._get("momentum")
 
     @property
     def velocity(self) -> np.ndarray:
         """(r, z, 3): V_r, V_theta, V_z (0 where there is no mass)."""
-        return self._f["velocity"]
+        return self._get("velocity")
 
     @property
     def kinetic_stress(self) -> np.ndarray:
-        return self._f["kinetic_stress"]
+        return self._get("kinetic_stress")
 
     @property
     def contact_stress(self) -> np.ndarray:
-        return self._f["contact_stress"]
+        return self._get("contact_stress")
 
     @property
     def kinetic_pressure(self) -> np.ndarray:
         """p_k = -Tr(sigma_k) (Pa, >= 0)."""
-        sk = self._f["kinetic_stress"]
+        sk = self._get("kinetic_stress")
         return -(sk[..., 0] + sk[..., 4] + sk[..., 8])
 
     def fields(self) -> dict[str, np.ndarray]:
         """All fields of the frame (the arrays, not copies)."""
+        self._get("density")
         out = dict(self._f)
         out["volume_fraction"] = self.volume_fraction
         out["kinetic_pressure"] = self.kinetic_pressure
@@ -139,6 +147,15 @@ class TimeAverage:
         self.n += 1
         return self
 
+    @property
+    def mean(self) -> dict[str, np.ndarray]:
+        """The time-averaged fields (after conclude())."""
+        if "mean" not in self.__dict__:
+            step = "add(pos, vel, mass) for each frame, then conclude()" if self.n == 0 \
+                else "conclude()"
+            raise RuntimeError(f"TimeAverage.mean is read before {step} was called")
+        return self.__dict__["mean"]
+
     def conclude(self) -> dict[str, np.ndarray]:
         """Mean of every field over the frames added (velocity recomputed as <P> / <rho>)."""
         if self.n == 0:
@@ -147,5 +164,5 @@ class TimeAverage:
         rho = mean["density"]
         with np.errstate(invalid="ignore", divide="ignore"):
             mean["velocity"] = np.where(rho[..., None] > 0, mean["momentum"] / rho[..., None], 0.0)
-        self.mean = mean
+        self.__dict__["mean"] = mean
         return mean

@@ -2,32 +2,15 @@
 
 Numba's on-disk cache (`cache=True`) checks only the source file of the cached function, not the
 kernels it inlines from other files. So that an edited contact law never runs from a stale cache,
-the cache files of this package are dropped whenever any source file here changes.
+the cache files of this package are dropped whenever any source file here changes
+(silostudy.dem.jit.drop_stale_cache; silostudy.cg does the same for its kernels).
 """
 from __future__ import annotations
 
-import hashlib
 import os
 from pathlib import Path
 
-
-def _drop_stale_numba_cache() -> None:
-    here = Path(__file__).parent
-    digest = hashlib.sha256()
-    for src in sorted(here.glob("*.py")):
-        digest.update(src.name.encode())
-        digest.update(src.read_bytes())
-    cache = here / "__pycache__"
-    stamp = cache / "silostudy-kernels.sha256"
-    try:
-        if stamp.exists() and stamp.read_text() == digest.hexdigest():
-            return
-        cache.mkdir(exist_ok=True)
-        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
-            f.unlink(missing_ok=True)
-        stamp.write_text(digest.hexdigest())
-    except OSError:  # read-only install: Numba then compiles in memory
-        pass
+from .jit import drop_stale_cache
 
 
 def _pin_threading_layer() -> None:
@@ -38,5 +21,5 @@ def _pin_threading_layer() -> None:
         numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
 
-_drop_stale_numba_cache()
+drop_stale_cache(Path(__file__).parent)
 _pin_threading_layer()

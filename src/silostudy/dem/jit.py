@@ -4,6 +4,9 @@ error_model="numpy": divisions need no zero check (the kernels guard their divis
 fastmath without nnan/ninf, so NaN detection keeps working: contraction to FMA, no signed zeros,
 reciprocal approximations allowed. Same compiler and flags give the same results, bit for bit.
 """
+import hashlib
+from pathlib import Path
+
 from numba import njit
 
 FASTMATH = {"nsz", "arcp", "contract"}
@@ -14,3 +17,27 @@ def kernel(**kw):
     opts = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
     opts.update(kw)
     return njit(**opts)
+
+
+def drop_stale_cache(package: Path) -> None:
+    """Drop the Numba cache files of `package` whenever any of its sources changed.
+
+    Numba's on-disk cache (`cache=True`) checks only the source file of the cached function, not
+    the kernels it inlines from other files; so that an edited contact law (or CG kernel) never
+    runs from a stale cache, silostudy.dem and silostudy.cg call this at import.
+    """
+    digest = hashlib.sha256()
+    for src in sorted(package.glob("*.py")):
+        digest.update(src.name.encode())
+        digest.update(src.read_bytes())
+    cache = package / "__pycache__"
+    stamp = cache / "silostudy-kernels.sha256"
+    try:
+        if stamp.exists() and stamp.read_text() == digest.hexdigest():
+            return
+        cache.mkdir(exist_ok=True)
+        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
+            f.unlink(missing_ok=True)
+        stamp.write_text(digest.hexdigest())
+    except OSError:  # read-only install: Numba then compiles in memory
+        pass

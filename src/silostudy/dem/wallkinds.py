@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -39,6 +40,8 @@ class WallKind:
     schema: dict                    # JSON-schema properties of its parameters
     surface: Callable               # (point, axis, params, extent) -> (points (n, 3), triangles)
     trace: Callable                 # (point, axis, params, extent) -> [(x array, z array)] at y = 0
+    #                                 extent = (r_max, h_lo, h_hi): how far the scene reaches from
+    #                                 the wall's axis and along it (m), where unbounded walls end
     reach: Callable = field(default=lambda params: math.inf)   # farthest surface point from
     #                                                             the axis (m): surface speeds
     check: Callable = field(default=lambda params, key: None)   # raises ConfigError if bad
@@ -104,8 +107,8 @@ def _ring(point, axis, radius, n):
 
 
 def plate_surface(point, axis, params, extent, n: int = 72):
-    """The annulus as triangles; an unbounded plate is cut at the grains' extent (m)."""
-    r_in, r_out = params[0], min(params[1], extent)
+    """The annulus as triangles; an unbounded plate is cut at the scene's reach extent[0] (m)."""
+    r_in, r_out = params[0], min(params[1], extent[0])
     inner = _ring(point, axis, max(r_in, 1e-9), n)
     outer = _ring(point, axis, r_out, n)
     a = np.arange(n)
@@ -124,7 +127,7 @@ def plate_trace(point, axis, params, extent):
     if not _axis_is_z(axis):
         return []
     x0, z0 = float(point[0]), float(point[2])
-    r_in, r_out = params[0], min(params[1], extent)
+    r_in, r_out = params[0], min(params[1], extent[0])
     return [(np.array([x0 - r_out, x0 - r_in]), np.array([z0, z0])),
             (np.array([x0 + r_in, x0 + r_out]), np.array([z0, z0]))]
 
@@ -164,23 +167,23 @@ def cylinder_closest(px, py, pz, ax, ay, az, radius, _u1, _u2, x, y, z):
     return px + h * ax + s * qx, py + h * ay + s * qy, pz + h * az + s * qz, True
 
 
-def cylinder_surface(point, axis, params, extent, n: int = 72, height: tuple = (0.0, 1.0)):
-    """The lateral surface between the heights `height` (m along the axis from the point)."""
+def cylinder_surface(point, axis, params, extent, n: int = 72):
+    """The lateral surface between the heights extent[1] and extent[2] (m along the axis)."""
     a = np.asarray(axis, dtype=float)
-    lo = _ring(np.asarray(point) + height[0] * a, a, params[0], n)
-    hi = _ring(np.asarray(point) + height[1] * a, a, params[0], n)
+    lo = _ring(np.asarray(point) + extent[1] * a, a, params[0], n)
+    hi = _ring(np.asarray(point) + extent[2] * a, a, params[0], n)
     k = np.arange(n)
     m = (k + 1) % n
     tri = np.concatenate([np.c_[k, m, n + k], np.c_[m, n + m, n + k]])
     return np.concatenate([lo, hi]), tri
 
 
-def cylinder_trace(point, axis, params, extent, height: tuple = (0.0, 1.0)):
+def cylinder_trace(point, axis, params, extent):
     """A vertical cylinder cut by the plane y = 0: two vertical lines."""
     if not _axis_is_z(axis):
         return []
     x0 = float(point[0])
-    z = np.array([float(point[2]) + height[0], float(point[2]) + height[1]])
+    z = np.array([float(point[2]) + extent[1], float(point[2]) + extent[2]])
     return [(np.full(2, x0 - params[0]), z), (np.full(2, x0 + params[0]), z)]
 
 
@@ -198,12 +201,22 @@ CYLINDER = 1
 
 
 def register(kind: WallKind) -> int:
-    """Add a kind (before silostudy.dem.walls is imported); returns its code."""
+    """Add a kind (before silostudy.dem.walls is imported); returns its code.
+
+    The kernels compiled for the built-in kinds must not be taken from Numba's disk cache then:
+    this process caches into a folder of its own, named after the set of kinds."""
+    import hashlib
     import sys
+    import tempfile
+
+    import numba
     if "silostudy.dem.walls" in sys.modules:
         raise RuntimeError("register wall kinds before silostudy.dem.walls is imported: its "
                            "kernels dispatch over the kinds known then")
     KINDS.append(kind)
+    names = ",".join(k.name for k in KINDS)
+    numba.config.CACHE_DIR = str(Path(tempfile.gettempdir()) / (
+        "silostudy-numba-" + hashlib.sha256(names.encode()).hexdigest()[:12]))
     return len(KINDS) - 1
 
 

@@ -82,6 +82,28 @@ class WallSet:
     def kind(self, index: int):
         return KINDS[self._rows[index][0]]
 
+    def surfaces(self, extent) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every wall's surface (its kind's export): (points, triangles, wall index per
+        triangle); extent = (r_max, h_lo, h_hi), see wallkinds.WallKind."""
+        pts, tris, owner = [], [], []
+        offset = 0
+        for w, (code, point, axis, params, _) in enumerate(self._rows):
+            p, t = KINDS[code].surface(point, axis, params, extent)
+            pts.append(p)
+            tris.append(np.asarray(t, dtype=np.int64) + offset)
+            owner.append(np.full(len(t), w, dtype=np.int64))
+            offset += len(p)
+        if not pts:
+            return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
+        return np.concatenate(pts), np.concatenate(tris), np.concatenate(owner)
+
+    def traces(self, extent) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Every wall cut by the plane y = 0 (its kind's drawing): [(x, z)] polylines in m."""
+        out = []
+        for code, point, axis, params, _ in self._rows:
+            out += KINDS[code].trace(point, axis, params, extent)
+        return out
+
     def __len__(self) -> int:
         return len(self._rows)
 

@@ -17,6 +17,7 @@ import xarray as xr
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.collections import EllipseCollection
 
+from ..silo.geometry import walls_of
 from ..validate import ConfigError
 from . import style  # noqa: F401  (backend and look)
 
@@ -60,9 +61,9 @@ def render_movie(snapshots: str | Path, out: str | Path, max_fps: float = 20.0,
     ax.grid(False)
     ax.set_xlabel("x (m), slice y = 0")
     ax.set_ylabel("z (m)")
-    h = 0.5 * orifice
-    ax.plot([-rc, -rc, -h], [top, 0, 0], color="k", lw=2)
-    ax.plot([h, rc, rc], [0, 0, top], color="k", lw=2)
+    walls, (r_max, _lo, _hi) = walls_of(a)
+    for xs, zs in walls.traces((r_max, 0.0, top)):     # each wall's kind draws its own trace
+        ax.plot(xs, zs, color="k", lw=2)
     discs = EllipseCollection([], [], [], units="x", offsets=np.empty((0, 2)),
                               offset_transform=ax.transData, cmap="viridis")
     discs.set_clim(0.0, vmax)

@@ -5,6 +5,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..cost import measured_rate, run_core_seconds
 from ..io import config_hash
 from ..material import Material, grain_mass, hertz_collision_time
 from ..regime import apriori_speed, check_time_step, dt_limits
@@ -171,16 +172,13 @@ def load_study(path: str | Path) -> Study:
 
 def describe_study(doc: dict) -> str:
     """What `silostudy check CONFIG` prints for a study config: sizes, dt check, cost estimate."""
-    from ..bench import REFERENCE_RATE, measured_rate
     s = study_from_dict(doc)
     tc = s.collision_time()
     sweep = doc.get("sweep", {"diameters": [], "frequencies": []})
     runs = len(sweep["diameters"]) * len(sweep["frequencies"]) * int(sweep.get("replicates", 1))
     steps = s.duration / s.time_step
     rate, source = measured_rate()
-    if rate is None:
-        rate, source = REFERENCE_RATE, "the reference figure in silostudy.bench"
-    hours = s.count * steps / rate / 3600.0
+    hours = run_core_seconds(s.count, s.duration, s.time_step, rate) / 3600.0
     precision = doc.get("precision")
     if precision:
         per_rep = len(sweep["diameters"]) * len(sweep["frequencies"])

@@ -24,6 +24,20 @@ def silo_walls(radius: float, orifice_diameter: float = 0.0, omega: float = 0.0)
     return walls
 
 
+def walls_of(attrs: dict) -> tuple[WallSet, tuple[float, float, float]]:
+    """The walls of a snapshot file and the scene's extent (r_max, h_lo, h_hi) in m: from its
+    `walls` attribute (scene entries, as WallSet.to_docs writes them), or, for a silo file
+    without one, the silo's own walls."""
+    import json
+    rc = float(attrs.get("silo_radius", np.nan))
+    height = float(attrs.get("silo_height", np.nan))
+    if "walls" in attrs:
+        walls = WallSet.from_docs(json.loads(attrs["walls"]))
+    else:
+        walls = silo_walls(rc, float(attrs.get("orifice_diameter", 0.0)))
+    return walls, (rc, 0.0, height)
+
+
 def _layer(grain_radius: float, silo_radius: float, gap: float):
     spacing = 2.0 * grain_radius * (1.0 + 2.0 * gap)
     reach = silo_radius - grain_radius * (1.0 + gap)

@@ -61,8 +61,10 @@ def _set_threads(study: Study) -> None:
     numba.set_num_threads(min(study.threads, numba.config.NUMBA_NUM_THREADS))
 
 
-def _engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
-            contact_output=False) -> Engine:
+def silo_engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
+                contact_output=False) -> Engine:
+    """The engine of a study's silo (fill or discharge): the study's material, grains, time step
+    and skin, gravity along -z, the closed silo unless `walls` are given; no energy books."""
     m = study.material
     contact = Contact.of(m)
     return Engine(pos, study.radius, m.density, contact, walls or silo_walls(study.silo_radius),
@@ -98,7 +100,7 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
                                   seed)
     rng = np.random.default_rng(seed + 7919)
     vel = rng.normal(scale=FILL_SPEED / 4, size=rng_pos.shape)
-    engine = _engine(study, rng_pos, vel)
+    engine = silo_engine(study, rng_pos, vel)
     ckpt = Checkpointer(out.with_name(out.name + ".ckpt"),
                         checkpoint_every or study.checkpoint_interval,
                         study.physics_hash() + f"-seed{seed}")
@@ -195,7 +197,7 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
                     speed=study.impact_speed(omega))
     snaps = study.snapshots
     want_snapshots = "interval" in snaps
-    engine = _engine(study, filled.position.values, filled.velocity.values,
+    engine = silo_engine(study, filled.position.values, filled.velocity.values,
                      filled.angular_velocity.values,
                      silo_walls(study.silo_radius, diameter, omega), sink_z=-study.sink_depth,
                      contact_output=want_snapshots and bool(snaps.get("contacts", False)))
@@ -349,7 +351,8 @@ def _snapshot_writer(out: Path, engine: Engine, study: Study, diameter, frequenc
                                     for k in ("radius", "height")
                                     if f"region_{k}" in study.snapshots},
                                  contacts=int(engine.g["wall_force"].shape[0] > 0),
-                                 snapshot_interval=study.snapshots["interval"]),
+                                 snapshot_interval=study.snapshots["interval"],
+                                 walls=engine.walls.to_docs()),
                           resume=resume)
 
 
