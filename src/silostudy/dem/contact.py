@@ -2,9 +2,10 @@
 
 `Contact` holds the law's constants, built once from the material by `Contact.of(material)`; the
 kernels take it whole. One function, `hertz_mindlin`, serves grain-grain and grain-wall contacts.
-It sees scalars only, returns a tuple and has no branches (selects only), so it inlines into the
-pair and wall loops without allocation, and a loop over many contacts in contiguous arrays
-vectorises (silostudy.dem.pairs evaluates the grain-grain contacts that way).
+It sees scalars only and returns a tuple, so it inlines into the pair and wall loops without
+allocation. (A branch-free form vectorises over contacts gathered into columns, 5 ns a contact
+against 10 ns; but the gathering costs more than it saves, see silostudy.dem.pairs, and without
+it the branches are faster: the rare square roots and divisions are skipped.)
 
 Conventions: `n` is the unit normal pointing from the partner (grain j or the wall) towards grain i;
 `overlap` delta > 0; `(vx, vy, vz)` is the velocity of i relative to the partner at the contact point;
@@ -86,42 +87,50 @@ def hertz_mindlin(c, nx, ny, nz, overlap, r_eff, m_eff, vx, vy, vz, xix, xiy, xi
 
     # rotate the stored spring onto the current tangent plane, keeping its length
     old2 = xix * xix + xiy * xiy + xiz * xiz
-    xi_n = xix * nx + xiy * ny + xiz * nz
-    xix -= xi_n * nx
-    xiy -= xi_n * ny
-    xiz -= xi_n * nz
-    new2 = old2 - xi_n * xi_n
-    ratio = xi_n * xi_n / new2 if new2 > 0.0 else 0.0
-    # sqrt(old2 / new2) = sqrt(1 + ratio); the plane turns little in a step, so the series
-    # (error < ratio^3 / 16 < 1e-13 here) stands in for the square root
-    scale = 1.0 + ratio * (0.5 - 0.125 * ratio) if ratio < 1e-4 else math.sqrt(1.0 + ratio)
-    xix = xix * scale + tx * dt
-    xiy = xiy * scale + ty * dt
-    xiz = xiz * scale + tz * dt
+    if old2 > 0.0:
+        xi_n = xix * nx + xiy * ny + xiz * nz
+        xix -= xi_n * nx
+        xiy -= xi_n * ny
+        xiz -= xi_n * nz
+        new2 = old2 - xi_n * xi_n
+        if new2 > 0.0:
+            ratio = xi_n * xi_n / new2
+            # sqrt(old2 / new2) = sqrt(1 + ratio); the plane turns little in a step, so the
+            # series (error < ratio^3 / 16 < 1e-13 here) saves a square root
+            if ratio < 1e-4:
+                scale = 1.0 + ratio * (0.5 - 0.125 * ratio)
+            else:
+                scale = math.sqrt(1.0 + ratio)
+            xix *= scale
+            xiy *= scale
+            xiz *= scale
+    xix += tx * dt
+    xiy += ty * dt
+    xiz += tz * dt
 
     fx = -(k_t * xix + gamma_t * tx)
     fy = -(k_t * xiy + gamma_t * ty)
     fz = -(k_t * xiz + gamma_t * tz)
     ft2 = fx * fx + fy * fy + fz * fz
     f_coulomb = c.mu * f_n
-    sliding = ft2 > f_coulomb * f_coulomb
-    # sliding: cap the force at the Coulomb limit and truncate the spring to match (it carries
-    # the whole Coulomb force, no damping part, so that 1/2 k_t xi^2 is energy it really holds)
-    cap = f_coulomb / math.sqrt(ft2) if sliding else 1.0
-    fx *= cap
-    fy *= cap
-    fz *= cap
-    # (in contact k_t > 0: the truncation divides by it only while sliding)
-    xix = -fx / k_t if sliding else xix
-    xiy = -fy / k_t if sliding else xiy
-    xiz = -fz / k_t if sliding else xiz
-    if track:
-        if sliding:
+    if ft2 > f_coulomb * f_coulomb:
+        # sliding: cap the force at the Coulomb limit and truncate the spring to match
+        ratio = f_coulomb / math.sqrt(ft2) if ft2 > 0.0 else 0.0
+        fx *= ratio
+        fy *= ratio
+        fz *= ratio
+        # the spring carries the whole Coulomb force while sliding (no damping part), so that
+        # 1/2 k_t xi^2 is energy the contact really holds
+        if k_t > 0.0:
+            xix = -fx / k_t
+            xiy = -fy / k_t
+            xiz = -fz / k_t
+        if track:
             kept2 = xix * xix + xiy * xiy + xiz * xiz
             # work fed into the contact by the slip, less what the spring gained
             dissipated += -(fx * tx + fy * ty + fz * tz) * dt - 0.5 * k_t * (kept2 - old2)
-        else:
-            dissipated += gamma_t * (tx * tx + ty * ty + tz * tz) * dt
+    elif track:
+        dissipated += gamma_t * (tx * tx + ty * ty + tz * tz) * dt
 
     return (f_n * nx + fx, f_n * ny + fy, f_n * nz + fz, xix, xiy, xiz, dissipated)
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from .contact import Contact
 from .neighbours import build_pairs, carry_history, cell_sort
-from .pairs import BATCH, COLUMNS, pair_elastic_energy, pair_max_approach, pair_max_overlap
+from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
 from .state import Grains, Pairs, Run, Work
 from .stepper import advance, compute_forces
 from .walls import (WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
@@ -183,9 +183,7 @@ class Engine:
         blocks = numba.get_num_threads()
         work = self.__dict__.get("_work")
         if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
-            work = Work(np.zeros((blocks, self.n, 6)), self.pos_build,
-                        np.zeros((blocks, COLUMNS, BATCH)),
-                        np.zeros((blocks, 2, BATCH), dtype=np.int64), np.zeros((blocks, 8)))
+            work = Work(np.zeros((blocks, self.n, 6)), self.pos_build)
         self._work = work._replace(pos_build=self.pos_build)
         return grains, pairs, self._work
 

@@ -1,14 +1,15 @@
 """Grain-grain forces over the half Verlet list (Numba kernels).
 
-`pair_block` evaluates the contacts of a block of rows i of the list (pairs i < j) in three
-passes: it gathers the pairs that overlap into contiguous columns, runs the contact law over them
-in one loop that LLVM vectorises (silostudy.dem.contact.hertz_mindlin has no branches), and
-scatters force and torque to both grains (Newton's third law) into an accumulator. The caller
-gives each thread's block of rows its own accumulator and sums the accumulators per grain in a
-fixed order afterwards: no two threads write the same memory, and a run is deterministic for a
-given thread count (different counts agree to round-off). The sums run in the same order as a
-row-by-row loop: a row's forces on i are summed, then added to acc[i] when the row ends.
+`pair_block` evaluates the contacts of a block of rows i of the list (pairs i < j) and adds force
+and torque to both grains (Newton's third law) in an accumulator. The caller gives each thread's
+block of rows its own accumulator and sums the accumulators per grain in a fixed order
+afterwards: no two threads write the same memory, and a run is deterministic for a given thread
+count (different counts agree to round-off).
 Torques use the branch length a = r - overlap/2 to the contact point in the middle of the overlap.
+
+Measured (README, "Speed"): a contact costs ~45 ns, of which the law is 10 ns scalar and 5 ns
+when 256 contacts are gathered into columns and evaluated by one vectorised loop; the gathering
+and scattering cost more than that saves (50-70 ns per contact), so the loop stays row by row.
 """
 from __future__ import annotations
 
@@ -19,115 +20,41 @@ from .jit import kernel
 from .contact import elastic_energy, hertz_mindlin
 
 
-#: contacts evaluated together: gathered into contiguous columns, the law over them in one
-#: branch-free loop (LLVM vectorises it), then scattered to the grains
-BATCH = 256
-#: columns of the batch buffer (float64): geometry and relative velocity in, forces out
-NX, NY, NZ, OVERLAP, VX, VY, VZ, XIX, XIY, XIZ, R_EFF, M_EFF, AI, AJ, FX, FY, FZ, DISS = range(18)
-COLUMNS = 18
-
-
-@kernel(inline="always")
-def _law(buf, m, c, dt, track):
-    """The contact law over columns 0..m-1 of the batch (vectorised: no branches, no calls)."""
-    for q in range(m):
-        fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
-            c, buf[NX, q], buf[NY, q], buf[NZ, q], buf[OVERLAP, q], buf[R_EFF, q], buf[M_EFF, q],
-            buf[VX, q], buf[VY, q], buf[VZ, q], buf[XIX, q], buf[XIY, q], buf[XIZ, q], dt, track)
-        buf[FX, q] = fx
-        buf[FY, q] = fy
-        buf[FZ, q] = fz
-        buf[XIX, q] = hx
-        buf[XIY, q] = hy
-        buf[XIZ, q] = hz
-        buf[DISS, q] = d
-
-
-@kernel(inline="always")
-def _scatter(buf, ibuf, m, p, acc, dissipated, row, store, track):
-    """Forces and torques of the batch into `acc`, springs back into the list. `row` carries the
-    running sum of the current row i across batches: (i, fx, fy, fz, tx, ty, tz, diss); a row's
-    sum is added to acc[i] when the next row starts, as the row-by-row loop did."""
-    for q in range(m):
-        k = ibuf[0, q]
-        i = ibuf[1, q]
-        if i != row[0]:
-            _close_row(row, acc, dissipated, track)
-            row[0] = i
-        j = p.partner[k]
-        fx = buf[FX, q]
-        fy = buf[FY, q]
-        fz = buf[FZ, q]
-        p.xi[k, 0] = buf[XIX, q]
-        p.xi[k, 1] = buf[XIY, q]
-        p.xi[k, 2] = buf[XIZ, q]
-        nx = buf[NX, q]
-        ny = buf[NY, q]
-        nz = buf[NZ, q]
-        ai = buf[AI, q]
-        aj = buf[AJ, q]
-        # torque on i: (-a_i n) x F = a_i q; on j: (a_j n) x (-F) = a_j q, with q = -(n x F)
-        qx = nz * fy - ny * fz
-        qy = nx * fz - nz * fx
-        qz = ny * fx - nx * fy
-        row[1] += fx
-        row[2] += fy
-        row[3] += fz
-        row[4] += ai * qx
-        row[5] += ai * qy
-        row[6] += ai * qz
-        acc[j, 0] -= fx
-        acc[j, 1] -= fy
-        acc[j, 2] -= fz
-        acc[j, 3] += aj * qx
-        acc[j, 4] += aj * qy
-        acc[j, 5] += aj * qz
-        if store:
-            p.force[k, 0] = fx
-            p.force[k, 1] = fy
-            p.force[k, 2] = fz
-            p.half[k] = 0.5 * buf[OVERLAP, q]
-        row[7] += buf[DISS, q]
-
-
-@kernel(inline="always")
-def _close_row(row, acc, dissipated, track):
-    i = int(row[0])
-    if i >= 0:
-        acc[i, 0] += row[1]
-        acc[i, 1] += row[2]
-        acc[i, 2] += row[3]
-        acc[i, 3] += row[4]
-        acc[i, 4] += row[5]
-        acc[i, 5] += row[6]
-        if track:
-            dissipated[i] += row[7]
-    for a in range(1, 8):
-        row[a] = 0.0
-
-
 @kernel()
-def pair_block(lo, hi, g, p, c, run, acc, buf, ibuf, row):
+def pair_block(lo, hi, g, p, c, run, acc):
     """Grain-grain contacts of rows lo..hi-1 of the half list: force and torque of both grains
     (Newton's third law) into `acc` (n, 6), the springs updated, and with run.store the force on
-    i and overlap/2 per pair kept. The contacts that overlap are gathered BATCH at a time into
-    `buf` (COLUMNS, BATCH) and `ibuf` (2, BATCH: pair, row), the law runs over the batch, then
-    the batch is scattered; `row` (8,) is the row's running sum. With run.mono_r_eff > 0 all
-    grains are alike and the reduced radius and mass are these constants."""
+    i and overlap/2 per pair kept. Returns the rows' dissipation, added to g.dissipated per row
+    with run.track. With run.mono_r_eff > 0 all grains are alike and the reduced radius and mass
+    are these constants (two divisions less per contact)."""
     pos = g.pos
     vpred = g.vpred
     wpred = g.wpred
     radius = g.radius
     mass = g.mass
-    row[0] = -1.0
-    m = 0
+    row_start = p.row_start
+    partner = p.partner
+    pair_xi = p.xi
+    store = run.store
+    track = run.track
+    dt = run.dt
+    mono_r_eff = run.mono_r_eff
+    mono_m_eff = run.mono_m_eff
     for i in range(lo, hi):
         xi_ = pos[i, 0]
         yi_ = pos[i, 1]
         zi_ = pos[i, 2]
         ri = radius[i]
-        for k in range(p.row_start[i], p.row_start[i + 1]):
-            j = p.partner[k]
+        mi = mass[i]
+        diss = 0.0
+        fxi = 0.0
+        fyi = 0.0
+        fzi = 0.0
+        txi = 0.0
+        tyi = 0.0
+        tzi = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = partner[k]
             rj = radius[j]
             dx = xi_ - pos[j, 0]
             dy = yi_ - pos[j, 1]
@@ -135,11 +62,11 @@ def pair_block(lo, hi, g, p, c, run, acc, buf, ibuf, row):
             dist2 = dx * dx + dy * dy + dz * dz
             reach = ri + rj
             if dist2 >= reach * reach:
-                if p.xi[k, 0] != 0.0 or p.xi[k, 1] != 0.0 or p.xi[k, 2] != 0.0:
-                    p.xi[k, 0] = 0.0
-                    p.xi[k, 1] = 0.0
-                    p.xi[k, 2] = 0.0
-                if run.store:
+                if pair_xi[k, 0] != 0.0 or pair_xi[k, 1] != 0.0 or pair_xi[k, 2] != 0.0:
+                    pair_xi[k, 0] = 0.0
+                    pair_xi[k, 1] = 0.0
+                    pair_xi[k, 2] = 0.0
+                if store:
                     p.half[k] = -1.0
                 continue
             dist = math.sqrt(dist2)
@@ -155,37 +82,52 @@ def pair_block(lo, hi, g, p, c, run, acc, buf, ibuf, row):
             wx = ai * wpred[i, 0] + aj * wpred[j, 0]
             wy = ai * wpred[i, 1] + aj * wpred[j, 1]
             wz = ai * wpred[i, 2] + aj * wpred[j, 2]
-            buf[VX, m] = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
-            buf[VY, m] = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
-            buf[VZ, m] = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
-            if run.mono_r_eff > 0.0:
-                buf[R_EFF, m] = run.mono_r_eff
-                buf[M_EFF, m] = run.mono_m_eff
+            vx = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
+            vy = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
+            vz = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
+            if mono_r_eff > 0.0:
+                r_eff = mono_r_eff
+                m_eff = mono_m_eff
             else:
-                mi = mass[i]
                 mj = mass[j]
-                buf[R_EFF, m] = ri * rj / reach
-                buf[M_EFF, m] = mi * mj / (mi + mj)
-            buf[NX, m] = nx
-            buf[NY, m] = ny
-            buf[NZ, m] = nz
-            buf[OVERLAP, m] = overlap
-            buf[XIX, m] = p.xi[k, 0]
-            buf[XIY, m] = p.xi[k, 1]
-            buf[XIZ, m] = p.xi[k, 2]
-            buf[AI, m] = ai
-            buf[AJ, m] = aj
-            ibuf[0, m] = k
-            ibuf[1, m] = i
-            m += 1
-            if m == BATCH:
-                _law(buf, m, c, run.dt, run.track)
-                _scatter(buf, ibuf, m, p, acc, g.dissipated, row, run.store, run.track)
-                m = 0
-    if m > 0:
-        _law(buf, m, c, run.dt, run.track)
-        _scatter(buf, ibuf, m, p, acc, g.dissipated, row, run.store, run.track)
-    _close_row(row, acc, g.dissipated, run.track)
+                r_eff = ri * rj / reach
+                m_eff = mi * mj / (mi + mj)
+            fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
+                c, nx, ny, nz, overlap, r_eff, m_eff, vx, vy, vz, pair_xi[k, 0], pair_xi[k, 1],
+                pair_xi[k, 2], dt, track)
+            pair_xi[k, 0] = hx
+            pair_xi[k, 1] = hy
+            pair_xi[k, 2] = hz
+            # torque on i: (-a_i n) x F = a_i q; on j: (a_j n) x (-F) = a_j q, with q = -(n x F)
+            qx = nz * fy - ny * fz
+            qy = nx * fz - nz * fx
+            qz = ny * fx - nx * fy
+            fxi += fx
+            fyi += fy
+            fzi += fz
+            txi += ai * qx
+            tyi += ai * qy
+            tzi += ai * qz
+            acc[j, 0] -= fx
+            acc[j, 1] -= fy
+            acc[j, 2] -= fz
+            acc[j, 3] += aj * qx
+            acc[j, 4] += aj * qy
+            acc[j, 5] += aj * qz
+            if store:
+                p.force[k, 0] = fx
+                p.force[k, 1] = fy
+                p.force[k, 2] = fz
+                p.half[k] = half
+            diss += d
+        acc[i, 0] += fxi
+        acc[i, 1] += fyi
+        acc[i, 2] += fzi
+        acc[i, 3] += txi
+        acc[i, 4] += tyi
+        acc[i, 5] += tzi
+        if track:
+            g.dissipated[i] += diss
 
 
 @kernel()

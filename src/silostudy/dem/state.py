@@ -66,6 +66,3 @@ class Work(NamedTuple):
 
     acc: np.ndarray          # (blocks, n, 6): one force/torque accumulator per block of rows
     pos_build: np.ndarray    # (n, 3) m: positions at the last list build
-    batch: np.ndarray        # (blocks, COLUMNS, BATCH) float64: gathered contacts
-    batch_index: np.ndarray  # (blocks, 2, BATCH) int64: their pair and row
-    row: np.ndarray          # (blocks, 8) float64: a row's running sum

@@ -8,9 +8,9 @@ sequence of operations however it is cut into calls (the basis of bit-identical 
 Every kernel takes the bundles whole (silostudy.dem.state: g grains, p pairs, run, work;
 walls: silostudy.dem.walls.Walls; c: silostudy.dem.contact.Contact). Inside a `prange` loop,
 Numba 0.68 loses writes made through a named tuple's attribute (reads are right; see
-silostudy.dem.state): the parallel loops here write only to arrays unpacked before the loop, and
-call the per-block and per-grain helpers that write through bundles as compiled functions, not
-inlined ones (tests/test_engine.py checks that the writes land).
+silostudy.dem.state): the parallel loops here write only to arrays unpacked before the loop,
+passed to the inlined per-grain helpers, and call the per-block pair loop as a compiled function,
+not an inlined one (tests/test_engine.py checks that the writes land).
 """
 from __future__ import annotations
 
@@ -31,9 +31,6 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     """
     n = g.pos.shape[0]
     acc = work.acc
-    batch = work.batch
-    batch_index = work.batch_index
-    row = work.row
     force = g.force
     torque = g.torque
     vel = g.vel
@@ -41,6 +38,8 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     mass = g.mass
     inv_mass = g.inv_mass
     wall_near = g.wall_near
+    wall_xi = g.wall_xi
+    wall_force = g.wall_force
     dt = run.dt
     track = run.track
     gx = run.gx
@@ -52,7 +51,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
         hi = (b + 1) * n // blocks
         a = acc[b]
         a[:, :] = 0.0
-        pair_block(lo, hi, g, p, c, run, a, batch[b], batch_index[b], row[b])
+        pair_block(lo, hi, g, p, c, run, a)
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -68,7 +67,8 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
             ty += acc[b, i, 4]
             tz += acc[b, i, 5]
         if wall_near[i] != 0:
-            wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(i, g, walls, c, dt, track)
+            wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(i, g, walls, c, dt, track,
+                                                                   wall_xi, wall_force)
             fx += wfx
             fy += wfy
             fz += wfz

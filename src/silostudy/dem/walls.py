@@ -191,15 +191,14 @@ def walls_near(pos_build, radius, margin, walls, wall_xi, wall_force, near):
         near[i] = bits
 
 
-@kernel()
-def wall_forces_on_grain(i, g, walls, c, dt, track):
+@kernel(inline="always")
+def wall_forces_on_grain(i, g, walls, c, dt, track, wall_xi, wall_force):
     """Force, torque and dissipated energy on grain i from the walls it is near (bit w of
-    g.wall_near[i], see walls_near); updates g.wall_xi[i] (and g.wall_force[i] when a scene
-    asked for contact output). `g`: the grain bundle, `c`: the Contact. Compiled on its own,
-    not inlined: it writes through the bundle from inside a prange loop (see dem.stepper)."""
+    g.wall_near[i], see walls_near); updates wall_xi[i] (and wall_force[i] when a scene asked
+    for contact output). `g`: the grain bundle (read only), `c`: the Contact. The arrays it
+    writes come as arguments: it is inlined into a prange loop (see dem.stepper)."""
     near = g.wall_near[i]
     pos = g.pos
-    wall_xi = g.wall_xi
     fx = 0.0
     fy = 0.0
     fz = 0.0
@@ -220,7 +219,7 @@ def wall_forces_on_grain(i, g, walls, c, dt, track):
         ddz = z - cz
         dist2 = ddx * ddx + ddy * ddy + ddz * ddz
         if not valid or dist2 >= r * r or dist2 == 0.0:
-            _release(i, w, wall_xi, g.wall_force)
+            _release(i, w, wall_xi, wall_force)
             continue
         dist = math.sqrt(dist2)
         nx = ddx / dist
@@ -252,10 +251,10 @@ def wall_forces_on_grain(i, g, walls, c, dt, track):
         wall_xi[i, w, 0] = xix
         wall_xi[i, w, 1] = xiy
         wall_xi[i, w, 2] = xiz
-        if g.wall_force.shape[0] > 0:
-            g.wall_force[i, w, 0] = gx
-            g.wall_force[i, w, 1] = gy
-            g.wall_force[i, w, 2] = gz
+        if wall_force.shape[0] > 0:
+            wall_force[i, w, 0] = gx
+            wall_force[i, w, 1] = gy
+            wall_force[i, w, 2] = gz
         fx += gx
         fy += gy
         fz += gz
