@@ -102,13 +102,36 @@ def spread(target: Target, flow: xr.Dataset, cg: xr.Dataset | None) -> tuple[flo
     return (float(np.std(values, ddof=1)) if n >= 2 else math.nan), n
 
 
+def allocate(need: dict, start: int, cost_of, budget: float, spent: float,
+             granted=None) -> tuple[dict, float]:
+    """Replicates granted one at a time, to the key furthest from its need (planned / need),
+    while the budget (s) lasts: `cost_of(key, r)` is what replicate r of `key` costs, `granted`
+    is told of each grant. Returns (planned replicates per key, cost in all). A key whose next
+    replicate does not fit (or costs NaN) gets no more."""
+    planned = {k: start for k in need}
+    cost = spent
+    cut: set = set()
+    while True:
+        open_ = [k for k in need if planned[k] < need[k] and k not in cut]
+        if not open_:
+            return planned, cost
+        k = min(open_, key=lambda key: (planned[key] / need[key], key))
+        c = cost_of(k, planned[k])
+        if not np.isfinite(c) or cost + c > budget:
+            cut.add(k)
+            continue
+        cost += c
+        if granted is not None:
+            granted(k, planned[k])
+        planned[k] += 1
+
+
 def make_plan(precision: Precision, flow: xr.Dataset, cg: xr.Dataset | None,
               run_cost: dict[tuple[float, float], float], fill_cost: float,
               frequencies: list[float], spent: float) -> xr.Dataset:
     """The second stage: replicates per orifice, and per target its need and what the budget
     allows. `run_cost[(D, f)]` and `fill_cost` are core-seconds; `spent` is the pilot's."""
     n0 = precision.pilot_replicates
-    diameters = sorted({t.D for t in precision.targets})
     need: dict[float, int] = {}
     rows = []
     for t in precision.targets:
@@ -117,28 +140,17 @@ def make_plan(precision: Precision, flow: xr.Dataset, cg: xr.Dataset | None,
         n = max(n, n0)
         rows.append((t, s, n_pilot, n))
         need[t.D] = max(need.get(t.D, n0), min(n, precision.max_replicates))
-    planned = {D: n0 for D in diameters}
-    budget = precision.budget_core_hours * 3600.0
-    cost = spent
-    fills = n0
-    cut: set[float] = set()
+    fills_of = {"fills": n0}
 
     def replicate_cost(D: float, r: int) -> float:
         c = sum(run_cost.get((D, f), math.nan) for f in frequencies)
-        return c + (fill_cost if r >= fills else 0.0)
+        return c + (fill_cost if r >= fills_of["fills"] else 0.0)
 
-    while True:
-        open_ = [D for D in diameters if planned[D] < need[D] and D not in cut]
-        if not open_:
-            break
-        D = min(open_, key=lambda d: (planned[d] / need[d], d))
-        c = replicate_cost(D, planned[D])
-        if not np.isfinite(c) or cost + c > budget:
-            cut.add(D)
-            continue
-        cost += c
-        fills = max(fills, planned[D] + 1)
-        planned[D] += 1
+    def granted(D: float, r: int) -> None:
+        fills_of["fills"] = max(fills_of["fills"], r + 1)
+
+    planned, cost = allocate(need, n0, replicate_cost, precision.budget_core_hours * 3600.0,
+                             spent, granted)
     labels = [t.label for t, *_ in rows]
     ds = xr.Dataset(
         {"quantity": ("target", [t.quantity for t, *_ in rows]),
