@@ -1,21 +1,30 @@
-"""The trade study's rungs and table (the runs themselves are `snakemake tradeoff`)."""
+"""The trade study (silostudy.tradeoff): rungs, shared simulations, paired errors with intervals,
+the certified table, the plan within a budget, and a smoke version through `snakemake tradeoff`."""
+import subprocess
+from pathlib import Path
+
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
-from pathlib import Path
 
 from silostudy.silo.config import study_from_dict
-from silostudy.tradeoff import rung_doc, tradeoff_table
+from silostudy.tradeoff import (certified_table, plan_replicates, profile_table, rung_doc,
+                                run_values, simulations, tradeoff_table)
+from workflowcopy import SNAKEMAKE, workdir
 
-BASE = yaml.safe_load((Path(__file__).parents[1] / "config" / "tradeoff.yaml").read_text())["base"]
+CONFIG = yaml.safe_load((Path(__file__).parents[1] / "config" / "tradeoff.yaml").read_text())
+BASE = CONFIG["base"]
+
+
+def ratio(s):
+    return s.time_step / s.collision_time()
 
 
 def test_stiffness_rung_keeps_the_time_step_fraction():
     base = study_from_dict(dict(BASE))
     stiff = study_from_dict(rung_doc(BASE, "youngs_modulus", 1e9))
     assert stiff.material.youngs_modulus == 1e9
-    ratio = lambda s: s.time_step / s.collision_time()
     assert ratio(stiff) == pytest.approx(ratio(base), rel=1e-9)
     assert stiff.time_step < base.time_step / 5
 
@@ -29,29 +38,114 @@ def test_size_rung_scales_radius_count_and_height():
     assert big.silo_height == pytest.approx(base.silo_height * scale)
 
 
-def test_dt_rung_sets_the_fraction():
+def test_dt_rungs_set_the_fraction_also_at_a_low_restitution():
     s = study_from_dict(rung_doc(BASE, "dt_fraction", 0.1))
-    assert s.time_step / s.collision_time() == pytest.approx(0.1)
+    assert ratio(s) == pytest.approx(0.1)
+    low = study_from_dict(rung_doc(BASE, "dt_fraction_e03", 0.2, CONFIG["levers"]["dt_fraction_e03"]))
+    assert low.material.restitution == 0.3 and ratio(low) == pytest.approx(0.2)
 
 
-def entry(lever, value, q, case="c"):
-    r = np.linspace(0, 0.01, 5)
-    orifice = xr.Dataset({"orifice_volume_fraction": ("r", np.full(5, 0.5 + 0.1 * (q - 1))),
-                          "orifice_velocity_z": ("r", -np.full(5, q))}, coords={"r": r},
-                         attrs={"orifice_diameter": 0.02})
-    dis = xr.Dataset(attrs={"particle_steps": 1e6 * value, "max_overlap": 1e-5,
-                            "grain_diameter": 5.8e-3})
-    return {"lever": lever, "value": value, "case": case, "discharge": dis,
-            "flow": {"Q": q, "Q_ci95": 0.01}, "orifice": orifice,
-            "pressure": xr.Dataset({"kinetic_pressure": ((), 10.0 * q)}), "wall_time": value,
-            "dt_over_tc": 0.04}
+def test_rungs_with_the_same_physics_share_one_simulation():
+    sims, rung_sim = simulations(BASE, CONFIG["levers"])
+    assert rung_sim[("youngs_modulus", 1e7)] == rung_sim[("size", 6.0)] == "base"
+    assert rung_sim[("duration", 0.6)] == rung_sim[("cg_width", 2.0)] == "base"
+    # the combined profile rung (Y = 1e7, dt / t_c = 0.04) is the dt ladder's 0.04 rung
+    assert rung_sim[("combined", 0.0)] == rung_sim[("dt_fraction", 0.04)]
+    combined_ref = study_from_dict(sims[rung_sim[("combined", 1.0)]])
+    assert combined_ref.material.youngs_modulus == 5.46e9
+    assert ratio(combined_ref) == pytest.approx(0.01)
 
 
-def test_table_errors_are_relative_to_the_reference_rung():
-    levers = {"size": {"rungs": [3.0, 6.0], "reference": 6.0}}
-    table = tradeoff_table([entry("size", 3.0, 1.1), entry("size", 6.0, 1.0)], levers)
-    small = table.sel(rung="size=3", case="c")
-    assert float(small.Q_error) == pytest.approx(0.1)
-    assert float(small.kinetic_pressure_error) == pytest.approx(0.1)
-    assert float(small.vz_profile_error) == pytest.approx(0.1)
-    assert float(table.sel(rung="size=6", case="c").Q_error) == 0.0
+LEVERS = {"dt_fraction": {"rungs": [0.01, 0.1, 0.4], "reference": 0.01}}
+CASES = [(0.03, 0.3), (0.03, 1.0)]
+
+
+def values_of(q_ref, shift, sd, n, rng, cost=10.0):
+    """Per-run Q: the reference's per fill, each rung `shift` off it with paired scatter `sd`."""
+    entries = []
+    fill = q_ref * (1 + rng.normal(scale=0.05, size=n))       # a wide fill-to-fill spread
+    for value, s in zip(LEVERS["dt_fraction"]["rungs"], shift):
+        for j in range(len(CASES)):
+            for r in range(n):
+                q = fill[r] * (1 + s) * (1 + rng.normal(scale=sd)) * (0.97 if j == 0 else 1.0)
+                entries.append({"lever": "dt_fraction", "value": value, "case": j,
+                                "replicate": r, "Q": q, "kinetic_pressure": 10 * q,
+                                "core_seconds": cost / value, "particle_steps": 1e8 / value})
+    return run_values(entries, LEVERS, CASES, list(range(1, n + 1)))
+
+
+def test_paired_errors_cancel_the_fill_and_the_certified_table_takes_the_cheapest_resolved(rng):
+    table = tradeoff_table(values_of(0.3, [0.0, -0.004, -0.08], 0.003, 8, rng), LEVERS)
+    e = table.sel(rung="dt_fraction=0.1", case="D30mm_f0.3Hz")
+    # the 5% fill spread cancels: the interval is set by the 0.3% paired scatter
+    assert abs(float(e.Q_error) + 0.004) < float(e.Q_error_ci95) < 0.006
+    assert float(table.sel(rung="dt_fraction=0.01").Q_error.isel(case=0)) == 0.0
+    cert = certified_table(table)
+    q = cert.sel(quantity="Q D30mm_f0.3Hz")
+    assert str(q.cheapest_rung.sel(within=0.01).values) == "dt_fraction=0.1"
+    assert str(q.cheapest_rung.sel(within=0.05).values) == "dt_fraction=0.1"
+    big = cert.sel(quantity="Q D30mm_f0.3Hz", within=0.01)
+    assert float(big.core_seconds) == pytest.approx(100.0)
+    assert "dt_fraction=0.1 (" in profile_table(cert)
+
+
+def test_an_error_larger_than_its_interval_is_not_certified_and_noise_is_not_resolved(rng):
+    table = tradeoff_table(values_of(0.3, [0.0, 0.0, -0.08], 0.05, 3, rng), LEVERS)
+    cert = certified_table(table)
+    assert str(cert.cheapest_rung.sel(quantity="Q D30mm_f0.3Hz", within=0.01).values) == "none"
+
+
+def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
+    values = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 3, rng)
+    rung_sim = {("dt_fraction", v): f"dt-{v:g}" for v in LEVERS["dt_fraction"]["rungs"]}
+    targets = {"Q": {"D30mm_f0.3Hz": 0.01}}
+    plan, need, cost = plan_replicates(values, LEVERS, targets, 3, 20, 100.0, rung_sim)
+    assert need["dt_fraction"] > 3 and set(plan.values()) == {need["dt_fraction"]}
+    spent = float(np.nansum(values.core_seconds.values))
+    # a budget for one more replicate only: every simulation of the lever gets it
+    per_replicate = spent / 3
+    plan, _, cost = plan_replicates(values, LEVERS, targets, 3, 20,
+                                    (spent + 1.5 * per_replicate) / 3600, rung_sim)
+    assert set(plan.values()) == {4} and cost <= spent + 1.5 * per_replicate
+
+
+SMOKE = {
+    "study": "tradeoff_smoke",
+    "base": {"study": "tradeoff_smoke",
+             "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3, "restitution": 0.9,
+                          "friction": 0.5, "density": 2655.0},
+             "grains": {"diameter": 5.8e-3, "count": 150}, "silo": {"radius": 0.017, "height": 0.1},
+             "time_step": 3e-5, "fill": {"seeds": [1, 2, 3], "min_time": 0.05, "max_time": 2.0},
+             "discharge": {"duration": 0.4, "clog_time": 0.2,
+                           "snapshots": {"interval": 0.05, "start": 0.1}},
+             "flowrate": {"skip": 0.05, "max_fraction": 0.8},
+             "coarse_graining": {"nr": 10, "nz": 15}},
+    "cases": [[0.022, 0.5], [0.022, 1.0]],
+    "replicates": {"pilot": 2, "max": 3, "budget_core_hours": 1.0},
+    "targets": {"Q": {"D22mm_f0.5Hz": 0.001}},
+    "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02},
+               "duration": {"rungs": [0.2, 0.4], "reference": 0.4},
+               "cg_width": {"rungs": [0.5, 1.0], "reference": 1.0}},
+}
+
+
+@pytest.mark.slow
+def test_smoke_trade_study_through_snakemake(tmp_path):
+    wd = workdir(tmp_path)
+    (wd / "config/tradeoff_smoke.yaml").write_text(yaml.safe_dump(SMOKE))
+    res = subprocess.run(SNAKEMAKE + ["-j2", "tradeoff", "--configfile",
+                                      "config/tradeoff_smoke.yaml"], cwd=wd, capture_output=True,
+                         text=True, timeout=1200)
+    assert res.returncode == 0, res.stderr[-3000:]
+    out = wd / "results/tradeoff_smoke"
+    table = xr.load_dataset(out / "tradeoff.nc")
+    # the unreachable 0.1% target: the plan went to max (3 fills) for the dt lever
+    assert int(table.replicates.sel(rung="dt_fraction=0.2").max()) == 3
+    e = table.sel(rung="dt_fraction=0.2")
+    assert np.all(np.isfinite(e.Q_error.values)) and np.all(np.isfinite(e.Q_error_ci95.values))
+    assert np.isfinite(table.contrast_error.sel(rung="dt_fraction=0.2")).all()
+    cert = xr.load_dataset(out / "certified.nc")
+    assert cert.cheapest_rung.dims == ("quantity", "within")
+    assert (out / "profiles.md").read_text().startswith("| quantity |")
+    assert (out / "tradeoff.png").stat().st_size > 10000
+    assert "<table>" in (out / "certified.html").read_text()

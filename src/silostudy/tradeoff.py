@@ -1,116 +1,419 @@
-"""The speed-accuracy trade study: rung configs, and the error-versus-cost table.
+"""The speed-accuracy trade study: paired replicate ladders, errors with intervals, and the
+cheapest settings that certify each quantity to a tolerance.
 
-A rung moves one lever from the base config: the stiffness (Y, with dt scaled to keep the base
-dt / t_collision), the time step (dt / t_collision), the system size (Rc / d, with N scaled as
-(Rc / d)^3 and the silo height with Rc so the bed keeps its shape), or the coarse-graining width
-(fields only: those rungs reuse the base simulation). `tradeoff_table` compares each rung with the
-lever's reference rung: flow rate Q, the orifice profiles <phi(r)> and <V_z(r)> (RMS difference on
-r / R, relative to the reference's mean), <p_k>, and the largest overlap / d, next to the cost
-(wall time from the rule's benchmark file, particle-steps).
+Rungs. A lever moves one setting of the base study:
+
+- `youngs_modulus`: Y (Pa) with dt scaled to keep the base dt / t_collision;
+- `dt_fraction`: dt / t_collision; a lever spec may also set `restitution` (a ladder at low e);
+- `size`: Rc / d, with N ~ (Rc / d)^3 and the silo height ~ Rc (the bed keeps its shape);
+- `duration`: the discharge record cut to its first T seconds (the statistical lever: the
+  base runs themselves, no new simulation);
+- `cg_width`: the coarse-graining width in grain radii (the base runs' fields only);
+- `combined`: rung k sets several levers at once (`settings[k]`, e.g. every lever of the default
+  and reproduce profiles, and all of them at their references), because levers interact.
+
+Pairing. Replicate r of every rung starts from fill seed `seeds[r]`, i.e. from the same initial
+lattice and velocities; a rung whose physics differs remakes its fill from that seed. The error of
+a rung is paired: per replicate e_r = X(rung, r) / X(reference, r) - 1 (for the contrast of Q
+between two frequencies, the difference of the contrasts), then the mean and the t interval over
+the replicates (silostudy.reduce.intervals, the findings' machinery). Replicates: a pilot for
+every rung, then Stein's rule per lever for the study's precision targets, within the budget
+(silostudy.plan.allocate).
+
+Quantities: Q at each case; the contrast Q(f_a) / Q(f_b) - 1 between the cases that share an
+orifice; <p_k>; the orifice means of <phi> and <V_z> (the orifice profiles, silostudy.reduce
+.cgfields); the largest overlap / d (a diagnostic, not paired).
 """
 from __future__ import annotations
 
 import copy
+import json
 import math
 
 import numpy as np
 import xarray as xr
 
 from .material import hertz_collision_time
+from .plan import allocate
+from .reduce.intervals import NAN_ESTIMATE, Estimate, replicate_interval, stein_total
 from .scene import material_from
 from .silo.config import study_from_dict
+
+#: levers that reuse the base simulation (no new runs)
+NO_SIMULATION = ("cg_width", "duration")
+#: the paired quantities: (name, per-run variable in the entries, kind)
+QUANTITIES = (("Q", "ratio"), ("kinetic_pressure", "ratio"),
+              ("orifice_volume_fraction_mean", "ratio"), ("orifice_velocity_z_mean", "ratio"))
 
 
 def rung_name(lever: str, value: float) -> str:
     return f"{lever}-{value:g}"
 
 
-def rung_doc(base: dict, lever: str, value: float) -> dict:
-    """The study config of one rung (the base itself for cg_width rungs)."""
+def _set_dt_fraction(doc: dict, value: float) -> None:
+    s = study_from_dict(copy.deepcopy(doc))
+    doc["time_step"] = float(value * s.collision_time())
+
+
+def kind_of(lever: str, spec: dict | None) -> str:
+    """A lever's kind: its spec's `kind`, else its name."""
+    return (spec or {}).get("kind", lever)
+
+
+def rung_doc(base: dict, lever: str, value: float, spec: dict | None = None) -> dict:
+    """The study config of one rung (the base itself for the levers in NO_SIMULATION)."""
+    spec = spec or {}
+    lever = kind_of(lever, spec)
     doc = copy.deepcopy(base)
     study = study_from_dict(copy.deepcopy(base))
     ratio = study.time_step / study.collision_time()
+    # a rung at the base's own setting is the base, bit for bit (so it shares its simulation)
+    if lever == "youngs_modulus" and float(value) == float(base["material"]["youngs_modulus"]):
+        lever = "cg_width"
+    elif lever == "size" and math.isclose(value * study.diameter, study.silo_radius, rel_tol=1e-9):
+        lever = "cg_width"
     if lever == "youngs_modulus":
         doc["material"]["youngs_modulus"] = float(value)
         stiff = material_from(doc["material"])
         doc["time_step"] = float(ratio * hertz_collision_time(stiff, study.radius,
                                                               study.impact_speed()))
     elif lever == "dt_fraction":
-        doc["time_step"] = float(value * study.collision_time())
+        if "restitution" in spec:
+            doc["material"]["restitution"] = float(spec["restitution"])
+        _set_dt_fraction(doc, value)
     elif lever == "size":
         d = study.diameter
         scale = value * d / study.silo_radius
         doc["silo"]["radius"] = float(value * d)
         doc["silo"]["height"] = float(study.silo_height * scale)
         doc["grains"]["count"] = int(round(study.count * scale ** 3))
-    elif lever != "cg_width":
+    elif lever == "combined":
+        settings = spec["settings"][int(value)]
+        for k in ("youngs_modulus", "size", "dt_fraction"):   # dt last: it follows Y
+            if k in settings:
+                doc = rung_doc(doc, k, settings[k])
+    elif lever not in NO_SIMULATION:
         raise ValueError(f"unknown lever {lever}")
-    name = rung_name(lever, value) if lever != "cg_width" else "base"
-    doc["study"] = "tradeoff-" + "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
+    doc["study"] = "tradeoff"
     return doc
 
 
-def simulation_of(lever: str, value: float) -> str:
-    """The folder name of the simulation a rung uses (cg_width rungs share the base one)."""
-    return "base" if lever == "cg_width" else rung_name(lever, value)
+def simulations(base: dict, levers: dict) -> tuple[dict[str, dict], dict[tuple, str]]:
+    """({simulation name: study config}, {(lever, value): simulation name}). Rungs with the same
+    physics share one simulation (the base appears in most ladders)."""
+    sims: dict[str, dict] = {}
+    by_doc: dict[str, str] = {}
+    rung_sim: dict[tuple, str] = {}
+    for lever, spec in levers.items():
+        for v in spec["rungs"]:
+            doc = rung_doc(base, lever, float(v), spec)
+            key = json.dumps(doc, sort_keys=True)
+            if key not in by_doc:
+                same_as_base = key == json.dumps(rung_doc(base, "cg_width", 1.0), sort_keys=True)
+                name = "base" if same_as_base else rung_name(lever, float(v))
+                by_doc[key] = name
+                sims[name] = doc
+            rung_sim[(lever, float(v))] = by_doc[key]
+    return sims, rung_sim
 
 
-def _profile_error(run: xr.Dataset, ref: xr.Dataset, name: str) -> float:
-    """RMS difference of an orifice profile on r / R in [0, 0.9], over the reference's mean."""
-    x = np.linspace(0.0, 0.9, 10)
-    a = np.interp(x, run.r.values / (0.5 * run.attrs["orifice_diameter"]), run[name].values)
-    b = np.interp(x, ref.r.values / (0.5 * ref.attrs["orifice_diameter"]), ref[name].values)
-    scale = np.mean(np.abs(b))
-    return float(np.sqrt(np.mean((a - b) ** 2)) / scale) if scale > 0 else np.nan
+def rungs_of(levers: dict) -> list[tuple[str, float]]:
+    return [(lv, float(v)) for lv, spec in levers.items() for v in spec["rungs"]]
 
 
-def tradeoff_table(entries: list[dict], levers: dict) -> xr.Dataset:
-    """entries: {lever, value, case, flow (dict Q, Q_ci95), orifice (Dataset), pressure (Dataset),
-    discharge (Dataset), wall_time (s)} -> tradeoff.nc (dims lever_rung, case)."""
-    cases = sorted({e["case"] for e in entries})
-    rungs = [(lv, float(v)) for lv, spec in levers.items() for v in spec["rungs"]]
+# ------------------------------------------------------------------------------------- errors
+def paired_error(x: np.ndarray, ref: np.ndarray, kind: str = "ratio") -> Estimate:
+    """Mean over replicates of x_r / ref_r - 1 (kind ratio) or x_r - ref_r, with its interval."""
+    ok = np.isfinite(x) & np.isfinite(ref)
+    if kind == "ratio":
+        ok &= ref != 0
+        return replicate_interval(x[ok] / ref[ok] - 1.0) if ok.sum() >= 1 else NAN_ESTIMATE
+    return replicate_interval(x[ok] - ref[ok]) if ok.sum() >= 1 else NAN_ESTIMATE
+
+
+def contrast_pairs(cases: list[tuple[float, float]]) -> list[tuple[int, int]]:
+    """(case a, case b) index pairs that share an orifice: the contrast Q(a) / Q(b) - 1, b the
+    faster frequency."""
+    out = []
+    for a, (Da, fa) in enumerate(cases):
+        for b, (Db, fb) in enumerate(cases):
+            if Da == Db and fa < fb:
+                out.append((a, b))
+    return out
+
+
+def tradeoff_table(values: xr.Dataset, levers: dict, targets: dict | None = None) -> xr.Dataset:
+    """tradeoff.nc from the per-run values (dims rung, case, replicate; see `run_values`).
+
+    Per rung and case: the paired error of every quantity against the lever's reference rung
+    with its 95% half-width and the number of pairs; the contrast's error per orifice; cost
+    (particle-steps and core-seconds per run); dt / t_c and the largest overlap / d."""
+    rungs = list(values.rung.values)
+    cases = [(float(D), float(f)) for D, f in zip(values.case_D.values, values.case_f.values)]
     shape = (len(rungs), len(cases))
-    names = ("wall_time", "particle_steps", "Q", "Q_ci95", "Q_error", "Q_error_ci95",
-             "phi_profile_error", "vz_profile_error", "kinetic_pressure", "kinetic_pressure_error",
-             "max_overlap_over_d", "dt_over_tc")
-    out = {k: np.full(shape, np.nan) for k in names}
-    index = {(e["lever"], float(e["value"]), e["case"]): e for e in entries}
-    for i, (lever, value) in enumerate(rungs):
-        ref_value = float(levers[lever]["reference"])
-        for j, case in enumerate(cases):
-            e = index.get((lever, value, case))
-            ref = index.get((lever, ref_value, case))
-            if e is None:
+    out: dict[str, np.ndarray] = {}
+    for q, _ in QUANTITIES:
+        for suffix in ("_error", "_error_ci95", "_error_n"):
+            out[q + suffix] = np.full(shape, np.nan)
+    pairs = contrast_pairs(cases)
+    contrast = {k: np.full((len(rungs), len(pairs)), np.nan)
+                for k in ("contrast_error", "contrast_error_ci95", "contrast_error_n")}
+    lever_of = list(values.lever.values)
+    value_of = [float(v) for v in values.value.values]
+    for i, (lever, value) in enumerate(zip(lever_of, value_of)):
+        ref = rungs.index(f"{lever}={float(levers[lever]['reference']):g}")
+        for q, kind in QUANTITIES:
+            if q not in values:
                 continue
-            dis = e["discharge"]
-            out["wall_time"][i, j] = e["wall_time"]
-            out["particle_steps"][i, j] = float(dis.attrs["particle_steps"])
-            out["Q"][i, j] = e["flow"]["Q"]
-            out["Q_ci95"][i, j] = e["flow"]["Q_ci95"]
-            out["max_overlap_over_d"][i, j] = float(dis.attrs["max_overlap"]) / float(
-                dis.attrs["grain_diameter"])
-            out["dt_over_tc"][i, j] = e["dt_over_tc"]
-            out["kinetic_pressure"][i, j] = float(e["pressure"].kinetic_pressure)
-            if ref is None:
-                continue
-            q_ref = ref["flow"]["Q"]
-            out["Q_error"][i, j] = (e["flow"]["Q"] - q_ref) / q_ref
-            out["Q_error_ci95"][i, j] = math.hypot(e["flow"]["Q_ci95"], ref["flow"]["Q_ci95"]) / q_ref
-            if "orifice_volume_fraction" in e["orifice"] and "orifice_volume_fraction" in ref["orifice"]:
-                out["phi_profile_error"][i, j] = _profile_error(e["orifice"], ref["orifice"],
-                                                                "orifice_volume_fraction")
-                out["vz_profile_error"][i, j] = _profile_error(e["orifice"], ref["orifice"],
-                                                               "orifice_velocity_z")
-            pk_ref = float(ref["pressure"].kinetic_pressure)
-            out["kinetic_pressure_error"][i, j] = (out["kinetic_pressure"][i, j] - pk_ref) / pk_ref
-    units = {"wall_time": "s", "particle_steps": "1", "Q": "kg s-1", "Q_ci95": "kg s-1",
-             "kinetic_pressure": "Pa"}
-    ds = xr.Dataset({k: (("rung", "case"), v, {"units": units.get(k, "1")}) for k, v in out.items()},
-                    coords={"rung": [f"{lv}={v:g}" for lv, v in rungs],
-                            "lever": ("rung", [lv for lv, _ in rungs]),
-                            "value": ("rung", [v for _, v in rungs]),
+            for j in range(len(cases)):
+                est = paired_error(values[q].values[i, j], values[q].values[ref, j], kind)
+                out[q + "_error"][i, j] = est.value
+                out[q + "_error_ci95"][i, j] = est.half_width
+                out[q + "_error_n"][i, j] = est.n
+        qv = values["Q"].values
+        for p, (a, b) in enumerate(pairs):
+            c_rung = qv[i, a] / qv[i, b] - 1.0
+            c_ref = qv[ref, a] / qv[ref, b] - 1.0
+            est = paired_error(c_rung, c_ref, "difference")
+            contrast["contrast_error"][i, p] = est.value
+            contrast["contrast_error_ci95"][i, p] = est.half_width
+            contrast["contrast_error_n"][i, p] = est.n
+    dims = ("rung", "case")
+    ds = xr.Dataset(coords={"rung": rungs, "lever": ("rung", lever_of),
+                            "value": ("rung", value_of),
                             "reference": ("rung", [v == float(levers[lv]["reference"])
-                                                   for lv, v in rungs]),
-                            "case": cases})
-    ds.attrs["errors"] = "relative to the lever's reference rung, same case"
+                                                   for lv, v in zip(lever_of, value_of)]),
+                            "case": values.case.values,
+                            "case_D": ("case", values.case_D.values, {"units": "m"}),
+                            "case_f": ("case", values.case_f.values, {"units": "Hz"}),
+                            "contrast": [f"{values.case.values[a]} / {values.case.values[b]}"
+                                         for a, b in pairs]})
+    for k, v in out.items():
+        ds[k] = (dims, v, {"units": "1"})
+    for k, v in contrast.items():
+        ds[k] = (("rung", "contrast"), v, {"units": "1", "long_name": "difference of the "
+                                            "contrasts Q(a)/Q(b) - 1 from the reference's"})
+    for k in ("particle_steps", "core_seconds", "dt_over_tc", "max_overlap_over_d"):
+        if k in values:
+            ds[k] = (dims, np.nanmean(values[k].values, axis=2) if np.isfinite(
+                values[k].values).any() else np.full(shape, np.nan), {"units": "1" if k != "core_seconds" else "s"})
+    ds["replicates"] = (dims, np.isfinite(values["Q"].values).sum(axis=2).astype(float),
+                        {"units": "1"})
+    ds.attrs["errors"] = ("paired by fill seed against the lever's reference rung: mean over "
+                          "replicates of X(rung)/X(reference) - 1, 95% t interval")
+    if targets:
+        ds.attrs.update({f"target_{k}": v for k, v in targets.items()})
+    for lever, spec in levers.items():
+        ds.attrs[f"kind_{lever}"] = kind_of(lever, spec)
+        if "restitution" in spec:
+            ds.attrs[f"restitution_{lever}"] = spec["restitution"]
     return ds
+
+
+def run_values(entries: list[dict], levers: dict, cases: list[tuple[float, float]],
+               seeds: list[int]) -> xr.Dataset:
+    """The per-run values (rung, case, replicate) the table pairs: entries are
+    {lever, value, case index, replicate index, Q, kinetic_pressure, orifice means...,
+    particle_steps, core_seconds, dt_over_tc, max_overlap_over_d}."""
+    rungs = rungs_of(levers)
+    names = [f"{lv}={v:g}" for lv, v in rungs]
+    shape = (len(rungs), len(cases), len(seeds))
+    keys = ("Q", "kinetic_pressure", "orifice_volume_fraction_mean", "orifice_velocity_z_mean",
+            "particle_steps", "core_seconds", "dt_over_tc", "max_overlap_over_d")
+    data = {k: np.full(shape, np.nan) for k in keys}
+    index = {r: k for k, r in enumerate(rungs)}
+    for e in entries:
+        i = index[(e["lever"], float(e["value"]))]
+        for k in keys:
+            if k in e:
+                data[k][i, e["case"], e["replicate"]] = e[k]
+    return xr.Dataset({k: (("rung", "case", "replicate"), v) for k, v in data.items()},
+                      coords={"rung": names, "lever": ("rung", [lv for lv, _ in rungs]),
+                              "value": ("rung", [v for _, v in rungs]),
+                              "case": [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in cases],
+                              "case_D": ("case", [D for D, _ in cases]),
+                              "case_f": ("case", [f for _, f in cases]),
+                              "replicate": ("replicate", list(seeds))})
+
+
+def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list, seeds: list,
+                 root: str, flowrate: dict) -> list[dict]:
+    """The entries of `run_values` from the files of the runs (sim, case label, replicate,
+    width): discharge.nc, the CG summary, the benchmark file (core-seconds) and the study."""
+    from pathlib import Path
+
+    from .io import benchmark_seconds
+    from .reduce.flowrate import run_flow_rate
+    from .reduce.intervals import FlowingRule
+    from .validate import read_yaml
+    rule = FlowingRule.of(flowrate)
+    labels = [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in cases]
+    have = {(s, c, r, w) for s, c, r, w in runs}
+    entries = []
+    for lever, value in rungs_of(levers):
+        sim = rung_sim[f"{lever}={value:g}"]
+        kind = kind_of(lever, levers[lever])
+        width = value if kind == "cg_width" else 1.0
+        study = study_from_dict(read_yaml(Path(root) / "sims" / sim / "study.yaml"))
+        for j, case in enumerate(labels):
+            for r in range(len(seeds)):
+                if (sim, case, r, width) not in have:
+                    continue
+                run_dir = Path(root) / "sims" / sim / case / f"seed{seeds[r]}"
+                dis = xr.load_dataset(run_dir / "discharge.nc")
+                scale = 1.0
+                if kind == "duration":
+                    dis = dis.sel(time=slice(0.0, value + 1e-9))
+                    scale = value / float(dis.attrs["duration"])
+                cg = xr.load_dataset(Path(root) / "cg" / sim / f"w{width:g}" / case /
+                                     f"seed{seeds[r]}" / "kinetic_pressure.nc")
+                core = benchmark_seconds(Path(root) / "benchmarks" /
+                                         f"discharge-{sim}-{case}-seed{seeds[r]}.tsv")
+                fields = {k: float(cg[k]) for k in ("kinetic_pressure",
+                                                    "orifice_volume_fraction_mean",
+                                                    "orifice_velocity_z_mean")}
+                if kind == "duration":
+                    # <p_k> over the frames of the first T seconds; the time-averaged orifice
+                    # maps cannot be cut: no value
+                    early = cg.frame_time.values <= value + 1e-9
+                    pk = cg.kinetic_pressure_frames.values[early]
+                    fields = {"kinetic_pressure": float(pk.mean()) if len(pk) else np.nan,
+                              "orifice_volume_fraction_mean": np.nan,
+                              "orifice_velocity_z_mean": np.nan}
+                entries.append({
+                    "lever": lever, "value": value, "case": j, "replicate": r,
+                    "Q": run_flow_rate(dis, rule)[0].value, **fields,
+                    "particle_steps": float(dis.attrs["particle_steps"]) * scale,
+                    "core_seconds": core * scale,
+                    "dt_over_tc": study.time_step / study.collision_time(),
+                    "max_overlap_over_d": float(dis.attrs["max_overlap"]) / study.diameter})
+    return entries
+
+
+# -------------------------------------------------------------------------------- the plan
+def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
+                max_replicates: int) -> dict[str, int]:
+    """Replicates each lever needs for its errors to reach the targets (Stein's rule on the
+    pilot's paired errors; the largest need over the lever's rungs, cases and quantities).
+    targets: {"Q": {case label: h}, "kinetic_pressure": {case label: h}}."""
+    need = {}
+    for lever, spec in levers.items():
+        if kind_of(lever, spec) in NO_SIMULATION:
+            continue
+        ref = f"{lever}={float(spec['reference']):g}"
+        n = pilot
+        for v in spec["rungs"]:
+            rung = f"{lever}={float(v):g}"
+            if rung == ref:
+                continue
+            for q, per_case in targets.items():
+                for case, h in per_case.items():
+                    x = values[q].sel(rung=rung, case=case).values
+                    y = values[q].sel(rung=ref, case=case).values
+                    ok = np.isfinite(x) & np.isfinite(y) & (y != 0)
+                    if ok.sum() < 2:        # no spread to go by: as many as allowed
+                        n = max_replicates
+                        continue
+                    s = float(np.std(x[ok] / y[ok] - 1.0, ddof=1))
+                    n = max(n, stein_total(s, int(ok.sum()), float(h)))
+        need[lever] = min(n, max_replicates)
+    return need
+
+
+def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
+                    max_replicates: int, budget_core_hours: float,
+                    rung_sim: dict[tuple, str]) -> tuple[dict[str, int], dict[str, int], float]:
+    """({simulation: replicates}, {lever: needed}, planned core-seconds). One more replicate of
+    a lever runs every simulation of its rungs once more (its cost is the pilot's mean per run)."""
+    need = lever_needs(values, levers, targets, pilot, max_replicates)
+    per_run = np.nanmean(values["core_seconds"].values, axis=2)      # (rung, case)
+    names = list(values.rung.values)
+    sim_cost: dict[str, float] = {}
+    for (lever, value), sim in rung_sim.items():
+        c = float(np.nansum(per_run[names.index(f"{lever}={value:g}")]))
+        sim_cost[sim] = c
+    spent = float(np.nansum(values["core_seconds"].values))
+    sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]})
+               for lv, spec in levers.items() if kind_of(lv, spec) not in NO_SIMULATION}
+    have: dict[str, int] = {sim: pilot for sim in sim_cost}
+
+    def cost_of(lever: str, r: int) -> float:
+        return sum(sim_cost[s] for s in sims_of[lever] if have[s] <= r)
+
+    def granted(lever: str, r: int) -> None:
+        for s in sims_of[lever]:
+            have[s] = max(have[s], r + 1)
+
+    _planned, cost = allocate(need, pilot, cost_of, budget_core_hours * 3600.0, spent, granted)
+    return have, need, cost
+
+
+# ----------------------------------------------------------------------------- certified
+#: the tolerances of the certified-settings table
+TOLERANCES = (0.01, 0.02, 0.05)
+
+
+def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
+    """certified.nc: for each quantity (Q per case, the contrasts, <p_k> and the orifice means
+    per case) and tolerance, the cheapest rung whose whole 95% interval of error lies within
+    +-tolerance; "none" where no rung does (then the errors are not resolved that finely)."""
+    rows = []
+    for q, _ in QUANTITIES:
+        for case in table.case.values:
+            rows.append((f"{q} {case}", table[f"{q}_error"].sel(case=case).values,
+                         table[f"{q}_error_ci95"].sel(case=case).values,
+                         table["core_seconds"].sel(case=case).values
+                         if "core_seconds" in table else np.full(table.sizes["rung"], np.nan),
+                         table["particle_steps"].sel(case=case).values))
+    for c in table.contrast.values:
+        rows.append((f"Q contrast {c}", table["contrast_error"].sel(contrast=c).values,
+                     table["contrast_error_ci95"].sel(contrast=c).values,
+                     np.nansum(table["core_seconds"].values, axis=1),
+                     np.nansum(table["particle_steps"].values, axis=1)))
+    lever = table.lever.values
+    reference = table.reference.values
+    names = list(table.rung.values)
+    shape = (len(rows), len(tolerances))
+    best = np.full(shape, "none", dtype=object)
+    cost_s = np.full(shape, np.nan)
+    steps = np.full(shape, np.nan)
+    err = np.full(shape, np.nan)
+    ci = np.full(shape, np.nan)
+    for a, (_label, e, h, cost, ps) in enumerate(rows):
+        for b, tol in enumerate(tolerances):
+            ok = [k for k in range(len(names)) if not reference[k]
+                  and lever[k] not in ("cg_width",)
+                  and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
+            if not ok:
+                continue
+            k = min(ok, key=lambda k: cost[k])
+            best[a, b], cost_s[a, b], steps[a, b] = names[k], cost[k], ps[k]
+            err[a, b], ci[a, b] = e[k], h[k]
+    # (not "tolerance": that is a keyword of xarray's sel)
+    dims = ("quantity", "within")
+    return xr.Dataset(
+        {"cheapest_rung": (dims, best.astype(str), {"long_name": "cheapest rung whose whole 95% "
+                                                                "interval of error is within the "
+                                                                "tolerance ('none': no rung)"}),
+         "core_seconds": (dims, cost_s, {"units": "s", "long_name": "per run"}),
+         "particle_steps": (dims, steps, {"units": "1", "long_name": "per run"}),
+         "error": (dims, err, {"units": "1"}), "error_ci95": (dims, ci, {"units": "1"})},
+        coords={"quantity": [r[0] for r in rows],
+                "within": ("within", np.array(tolerances),
+                           {"units": "1", "long_name": "tolerance: the error's interval within +-"})},
+        attrs={"rule": "a rung is certified at tolerance t when |error| + half-width <= t"})
+
+
+def profile_table(certified: xr.Dataset) -> str:
+    """The README's 'which profile for which question' table, from certified.nc (markdown)."""
+    lines = ["| quantity | within 1% | within 2% | within 5% |", "|---|---|---|---|"]
+    for q in certified.quantity.values:
+        cells = []
+        for t in certified.within.values:
+            c = certified.sel(quantity=q, within=t)
+            rung = str(c.cheapest_rung.values)
+            cells.append("not resolved" if rung == "none" else
+                         f"{rung} ({float(c.error):+.1%} +- {float(c.error_ci95):.1%}, "
+                         f"{float(c.core_seconds):.0f} core-s)")
+        lines.append(f"| {q} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

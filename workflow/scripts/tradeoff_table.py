@@ -1,36 +1,22 @@
-"""Rule tradeoff_table: every rung's records -> tradeoff.nc and the error-versus-cost figure."""
+"""Rule tradeoff_table: every rung's runs -> tradeoff.nc, the per-run values, the error-versus-cost
+figure, certified.nc and the profile table (markdown)."""
 import sys
-from pathlib import Path
-
-import pandas as pd
-import xarray as xr
 
 from silostudy.io import write_netcdf
 from silostudy.plots.tradeoff import error_vs_cost
-from silostudy.reduce.flowrate import run_flow_rate
-from silostudy.reduce.intervals import FlowingRule
-from silostudy.silo.config import study_from_dict
-from silostudy.tradeoff import tradeoff_table
-from silostudy.validate import read_yaml
+from silostudy.tradeoff import certified_table, profile_table, read_entries, run_values, tradeoff_table
 
 sys.stderr = open(snakemake.log[0], "w")
 p = snakemake.params
-rule = FlowingRule.of(p.flowrate)
-entries = []
-for (lever, value, case), sim, dpath, opath, ppath in zip(
-        p.rungs, p.sims, snakemake.input.discharges, snakemake.input.orifices,
-        snakemake.input.pressures):
-    dis = xr.load_dataset(dpath)
-    est = run_flow_rate(dis, rule)[0]
-    bench = Path(p.root) / "benchmarks" / f"discharge-{sim}-{case}.tsv"
-    wall = float(pd.read_csv(bench, sep="\t")["s"].iloc[0]) if bench.exists() else float("nan")
-    study = study_from_dict(read_yaml(Path(dpath).parents[1] / "study.yaml"))
-    entries.append({"lever": lever, "value": value, "case": case, "discharge": dis,
-                    "flow": {"Q": est.value, "Q_ci95": est.half_width},
-                    "orifice": xr.load_dataset(opath),
-                    "pressure": xr.load_dataset(ppath), "wall_time": wall,
-                    "dt_over_tc": study.time_step / study.collision_time()})
-table = tradeoff_table(entries, p.levers)
+entries = read_entries(p.runs, p.levers, p.rung_sim, p.cases, p.seeds, p.root, p.flowrate)
+values = run_values(entries, p.levers, [tuple(c) for c in p.cases], p.seeds)
+table = tradeoff_table(values, p.levers, {f"{q} {c}": h for q, per in p.targets.items()
+                                          for c, h in per.items()})
+certified = certified_table(table)
+write_netcdf(values, snakemake.output.values)
 write_netcdf(table, snakemake.output.table)
+write_netcdf(certified, snakemake.output.certified)
 error_vs_cost(table, snakemake.output.figure)
+with open(snakemake.output.profiles, "w") as fh:
+    fh.write(profile_table(certified) + "\n")
 print(table, file=sys.stderr)

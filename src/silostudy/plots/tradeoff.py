@@ -1,4 +1,5 @@
-"""The speed-accuracy figure: error against the reference rung versus cost, one panel per lever."""
+"""The speed-accuracy figure: the paired error against the lever's reference rung versus cost,
+one panel per lever, with 95% intervals."""
 from __future__ import annotations
 
 import numpy as np
@@ -6,43 +7,68 @@ import xarray as xr
 
 from .style import plt, save
 
-LABELS = {"youngs_modulus": "Young's modulus Y (Pa), dt scaled",
+LABELS = {"youngs_modulus": "Young's modulus Y (Pa), dt / t_c kept",
           "dt_fraction": "time step dt / t_collision", "size": "silo size Rc / d (N ~ (Rc/d)^3)",
+          "duration": "discharge duration (s): statistics only", "combined": "levers combined",
           "cg_width": "coarse-graining width / grain radius"}
 
 
+def _label(lever: str, table: xr.Dataset) -> str:
+    text = LABELS.get(table.attrs.get(f"kind_{lever}", lever), lever)
+    e = table.attrs.get(f"restitution_{lever}")
+    return text + (f", e = {e}" if e is not None else "")
+
+
 def error_vs_cost(table: xr.Dataset, path):
+    """Signed paired errors (%) with their 95% intervals against the core-seconds of a run (log),
+    the bands of the certified tolerances 1, 2, 5% shaded. The CG-width panel shows the field
+    quantities against the width (one simulation)."""
+    from matplotlib.ticker import ScalarFormatter
     levers = list(dict.fromkeys(table.lever.values.tolist()))
     ncol = 2 if len(levers) > 1 else 1
     nrow = -(-len(levers) // ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(6.0 * ncol, 4.2 * nrow), squeeze=False)
-    markers = ["o", "s", "^", "v"]
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.2 * ncol, 4.0 * nrow), squeeze=False)
+    cases = list(table.case.values)
     for ax, lever in zip(axes.ravel(), levers):
-        sel = table.where(table.lever == lever, drop=True)
-        # a width changes no simulation: plot its errors against the width itself
-        cost = sel.wall_time if lever != "cg_width" else sel.value.broadcast_like(sel.wall_time)
-        for k, case in enumerate(sel.case.values):
-            c = sel.sel(case=case)
-            x = cost.sel(case=case).values
-            keep = ~c.reference.values
-            for name, color in (("Q_error", "C0"), ("phi_profile_error", "C1"),
-                                ("vz_profile_error", "C2"), ("kinetic_pressure_error", "C3")):
-                y = np.abs(c[name].values)
-                yerr = c.Q_error_ci95.values if name == "Q_error" else None
-                ax.errorbar(x[keep], y[keep], yerr=None if yerr is None else yerr[keep],
-                            fmt=markers[k % 4], color=color, capsize=2, ls="-" if k == 0 else "--",
-                            label=f"{name.replace('_error', '')} ({case})")
-            for xi, yi, v in zip(x[keep], np.abs(c.Q_error.values)[keep], c.value.values[keep]):
-                ax.annotate(f"{v:g}", (xi, yi), fontsize=6, textcoords="offset points",
-                            xytext=(3, 3))
+        kind = table.attrs.get(f"kind_{lever}", lever)
+        sel = table.isel(rung=np.nonzero((table.lever == lever).values)[0])
+        keep = ~sel.reference.values
+        for tol, shade in ((0.05, "0.93"), (0.02, "0.86"), (0.01, "0.78")):
+            ax.axhspan(-100 * tol, 100 * tol, color=shade, zorder=0)
+        if kind == "cg_width":
+            series = [(q, c) for q in ("kinetic_pressure", "orifice_volume_fraction_mean",
+                                       "orifice_velocity_z_mean") for c in cases[-1:]]
+        else:
+            series = [("Q", c) for c in cases] + [("kinetic_pressure", cases[-1])]
+        for k, (name, case) in enumerate(series):
+            x = (sel.value.values if kind == "cg_width"
+                 else sel.core_seconds.sel(case=case).values)[keep]
+            y = 100 * sel[f"{name}_error"].sel(case=case).values[keep]
+            e = 100 * sel[f"{name}_error_ci95"].sel(case=case).values[keep]
+            ax.errorbar(x * (1 + 0.03 * k), y, yerr=np.where(np.isfinite(e), e, 0.0),
+                        fmt="os^v<>"[k % 6] + "-", capsize=2,
+                        label=f"{name.replace('_mean', '')} {case}")
+        if kind not in ("cg_width",):
+            for c in sel.contrast.values:
+                x = np.nansum(sel.core_seconds.values, axis=1)[keep]
+                y = 100 * sel.contrast_error.sel(contrast=c).values[keep]
+                e = 100 * sel.contrast_error_ci95.sel(contrast=c).values[keep]
+                ax.errorbar(x, y, yerr=np.where(np.isfinite(e), e, 0.0), fmt="D:", capsize=2,
+                            color="k", label=f"contrast {c} (difference; cost of both runs)")
+            for xi, v in zip(sel.core_seconds.isel(case=0).values[keep], sel.value.values[keep]):
+                ax.annotate(f"{v:g}", (xi, 0), fontsize=7, textcoords="offset points",
+                            xytext=(2, -10))
         ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("cost: wall time of the discharge (s)" if lever != "cg_width"
-                      else "width / grain radius (one simulation; fields only)")
-        ax.set_ylabel("|relative error| vs the reference rung")
-        ax.set_title(LABELS.get(lever, lever), fontsize=9)
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(ScalarFormatter())
+        ax.tick_params(axis="x", which="minor", labelsize=6)
+        ax.set_xlabel("cost: core-seconds per run (rung values annotated)" if kind != "cg_width"
+                      else "width / grain radius (fields of the base runs)")
+        ax.set_ylabel("error vs the reference rung (%)")
+        ax.set_title(_label(lever, table), fontsize=9)
+        ax.legend(fontsize=6, loc="best")
     for ax in axes.ravel()[len(levers):]:
         ax.set_axis_off()
-    axes[0][0].legend(fontsize=6, ncol=2)
-    fig.suptitle("Speed-accuracy trade: error versus cost per lever (95% CI on Q)")
+    fig.suptitle("Speed-accuracy trade: paired errors (95% intervals) versus cost; grey bands: "
+                 "within 5%, 2%, 1%", fontsize=10)
     return save(fig, path)

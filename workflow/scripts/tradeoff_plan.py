@@ -1,0 +1,26 @@
+"""Checkpoint tradeoff_plan: the pilot's runs -> plan.yaml (replicates per simulation)."""
+import sys
+
+import yaml
+
+from silostudy.tradeoff import plan_replicates, read_entries, run_values
+
+sys.stderr = log = open(snakemake.log[0], "w")
+p = snakemake.params
+levers = p.levers
+entries = read_entries(p.runs, levers, p.rung_sim, p.cases, p.seeds, p.root, p.flowrate)
+values = run_values(entries, levers, [tuple(c) for c in p.cases], p.seeds)
+rung_sim = {(lv, float(v)): p.rung_sim[f"{lv}={float(v):g}"] for lv, spec in levers.items()
+            for v in spec["rungs"]}
+plan, need, cost = plan_replicates(values, levers, p.targets, p.replicates["pilot"],
+                                   p.replicates["max"], p.replicates["budget_core_hours"], rung_sim)
+with open(snakemake.output[0], "w") as fh:
+    yaml.safe_dump({k: int(v) for k, v in plan.items()}, fh)
+print(f"replicates needed per lever (Stein, capped at {p.replicates['max']}): {need}", file=log)
+print(f"planned per simulation: {plan}", file=log)
+print(f"planned cost {cost / 3600:.3g} of {p.replicates['budget_core_hours']} core-hours", file=log)
+for lever, n in need.items():
+    got = min(plan[p.rung_sim[f'{lever}={float(v):g}']] for v in levers[lever]["rungs"])
+    if got < n:
+        print(f"lever {lever}: CUT SHORT by the budget: {got} of the {n} replicates its targets "
+              "need", file=log)
