@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 JOBS   ?= 2
 
-.PHONY: figures test bench lock clean-venv
+.PHONY: figures test bench lock envs clean-venv
 
 $(BIN)/silostudy: environment.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,10 @@ bench: $(BIN)/silostudy
 lock:
 	uv pip compile requirements.in --generate-hashes --python-version 3.11 \
 	    --python-platform x86_64-manylinux_2_28 --no-header -o environment.lock
+
+# Regenerate the rules' conda environment (workflow/envs/silostudy.yaml) from environment.lock.
+envs:
+	$(PYTHON) workflow/envs/from_lock.py environment.lock
 
 clean-venv:
 	rm -rf $(VENV)

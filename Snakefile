@@ -18,12 +18,15 @@ if "levers" in config:
     # the speed-accuracy trade study: snakemake -j2 tradeoff --configfile config/tradeoff.yaml
     validate(config, "workflow/schemas/tradeoff.schema.yaml")
 
+    include: "workflow/rules/software.smk"
+    include: "workflow/rules/tradeoff_common.smk"
     include: "workflow/rules/tradeoff.smk"
 
 else:
     # one schema for the workflow and the CLI: the package's own
     validate(config, str(files("silostudy") / "schemas" / "study.schema.yaml"))
 
+    include: "workflow/rules/software.smk"
     include: "workflow/rules/common.smk"
     include: "workflow/rules/simulate.smk"
     include: "workflow/rules/precision.smk"

@@ -26,14 +26,22 @@ def partial_path(path: Path) -> Path:
     return path.with_name(path.name + ".partial")
 
 
-def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write a dataset atomically (NETCDF4, zlib level 1 on float variables)."""
+def write_netcdf(ds: xr.Dataset, path: str | Path, provenance: dict | None = None) -> Path:
+    """Write a dataset atomically (NETCDF4, zlib level 1 on float variables), with the git state
+    of silostudy, the `provenance` attributes given (silostudy.provenance.provenance) and the CF
+    conventions (silostudy.provenance.with_cf)."""
+    from .provenance import git_state, with_cf
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = partial_path(path)
     encoding = {k: {"zlib": True, "complevel": 1} for k, v in ds.data_vars.items()
                 if v.dtype.kind == "f"}
     ds.attrs.setdefault("silostudy_version", __version__)
+    commit, dirty = git_state()
+    ds.attrs.setdefault("git_commit", commit)
+    ds.attrs.setdefault("git_dirty", dirty)
+    ds.attrs.update(provenance or {})
+    with_cf(ds)
     ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
     os.replace(tmp, path)
     return path

@@ -6,12 +6,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+import json
 import sys
 
 from .dem.watchdog import SimulationError, diagnose
 from .io import SnapshotWriter, write_netcdf
 from .material import grain_mass
 from .progress import Progress
+from .provenance import provenance
 from .regime import RegimeGuard, kinetic_ceiling
 from .scene import Scene
 
@@ -55,7 +57,8 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, l
     fields = [f for f in scene.outputs.fields]
     attrs = {"scene": scene.source, "time_step": dt, "duration": scene.duration,
              "n_grains": engine.n_total, "grain_radius": scene.radius,
-             "walls": scene.walls.to_docs()}
+             "walls": scene.walls.to_docs(),
+             **provenance(config_files=[scene.path] if scene.path else ())}
     writer = SnapshotWriter(out / "trajectory.nc", engine.n_total,
                             {f: SNAPSHOT_FIELDS[f] for f in fields}, attrs)
     energy_rows: list[dict] = []
@@ -96,7 +99,8 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, l
     ds["total"] = sum(ds[k] for k in names if k != "dissipated")
     ds["total"].attrs["units"] = "J"
     ds["total"].attrs["long_name"] = "kinetic + elastic + gravitational potential energy"
-    ds.attrs.update({k: str(v) if isinstance(v, dict) else v for k, v in attrs.items()})
+    ds.attrs.update({k: json.dumps(v, default=str) if isinstance(v, (dict, list)) else v
+                     for k, v in attrs.items()})
     ds.attrs.update(guard.attrs())
     write_netcdf(ds, out / "energy.nc")
     return {"steps": total, "rebuilds": engine.rebuilds, "particle_steps_per_s": progress.rate,

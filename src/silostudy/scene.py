@@ -45,6 +45,8 @@ class Scene:
     impact_speed: float | None = None
     orientations: bool = False
     source: dict = field(default_factory=dict)
+    #: the scene file it was read from (its SHA-256 goes into the outputs)
+    path: str | None = None
 
     @property
     def contact(self) -> Contact:
@@ -210,4 +212,6 @@ def _refuse_wall_overlap(scene: Scene) -> None:
 
 def load_scene(path: str | Path) -> Scene:
     """Read and validate a scene YAML file."""
-    return scene_from_dict(read_yaml(path))
+    scene = scene_from_dict(read_yaml(path))
+    scene.path = str(path)
+    return scene

@@ -17,6 +17,7 @@ rule coarse_grain:
         orifice=f"{ROOT}/cg/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/cg_orifice.nc",
         pressure=f"{ROOT}/cg/{PROTOCOL}/D{{D}}mm_f{{f}}Hz_r{{r}}/kinetic_pressure.nc",
     params:
+        provenance=PROVENANCE,
         settings=CG_SETTINGS,
     resources:
         mem_mb=lambda wc: 1000 + STUDY.count // 50,   # one frame at a time, plus the grid
@@ -25,6 +26,8 @@ rule coarse_grain:
         f"{ROOT}/logs/cg-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.log",
     benchmark:
         f"{ROOT}/benchmarks/cg-{PROTOCOL}-D{{D}}mm_f{{f}}Hz_r{{r}}.tsv"
+    conda:
+        ENV
     script:
         "../scripts/coarse_grain.py"
 
@@ -36,9 +39,13 @@ rule kinetic_pressure:
         lambda wc: [f"{d}/kinetic_pressure.nc" for d in planned_cg_dirs()],
     output:
         f"{ROOT}/tables/kinetic_pressure.nc",
+    params:
+        provenance=PROVENANCE,
     log:
         f"{ROOT}/logs/kinetic_pressure.log",
     benchmark:
         f"{ROOT}/benchmarks/kinetic_pressure.tsv"
+    conda:
+        ENV
     script:
         "../scripts/kinetic_pressure.py"

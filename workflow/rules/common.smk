@@ -23,14 +23,13 @@ ROOT = f"results/{NAME}"
 # gives new paths (so new jobs); editing the sweep adds or drops runs only.
 PHYSICS = STUDY.physics_hash()
 PROTOCOL = STUDY.discharge_hash()
+# what every table records of where it came from (silostudy.provenance)
+PROVENANCE = {"study": config["study"], "physics_hash": PHYSICS, "protocol_hash": PROTOCOL,
+              "config_files": [str(p) for p in workflow.configfiles]}
 SWEEP = config["sweep"]
 SEEDS = config["fill"]["seeds"]
 REPLICATES = int(SWEEP.get("replicates", 1))
 THREADS = int(config.get("threads", 1))
-# the package's CLI with the interpreter that runs Snakemake (no reliance on PATH)
-SILOSTUDY = f"{sys.executable} -m silostudy.cli"
-
-
 def mm(D):
     """Orifice diameter in m -> the mm label used in paths."""
     return f"{D * 1e3:g}"
@@ -52,6 +51,12 @@ def run_dir(D, f, r):
     return f"{ROOT}/runs/{PROTOCOL}/{kind}/D{D}mm_f{f}Hz_r{r}"
 
 
+def fill_of(wildcards):
+    """Replicate r starts from fill seed r of fill.seeds."""
+    seed = SEEDS[int(wildcards.r)]
+    return f"{ROOT}/fill/{PHYSICS}/seed{seed}.nc"
+
+
 def planned_runs():
     """Every (D, f, r) of the study once the plan is known (evaluated after the checkpoint)."""
     with open(checkpoints.plan.get().output.replicates) as fh:
@@ -63,12 +68,21 @@ def planned_discharges(wildcards=None):
     return [f"{run_dir(D, f, r)}/discharge.nc" for D, f, r in planned_runs()]
 
 
-def cg_dir(run):
-    return run.replace(f"/runs/{PROTOCOL}/snap/", f"/cg/{PROTOCOL}/")
+def cg_dir(D, f, r):
+    """Where the coarse-graining of snapshot run (D, f, r) goes."""
+    return f"{ROOT}/cg/{PROTOCOL}/D{D}mm_f{f}Hz_r{r}"
 
 
 def planned_cg_dirs(wildcards=None):
-    return [cg_dir(run_dir(D, f, r)) for D, f, r in planned_runs() if (D, f) in SNAPSHOT_RUNS]
+    return [cg_dir(D, f, r) for D, f, r in planned_runs() if (D, f) in SNAPSHOT_RUNS]
+
+
+def pilot_cg(wildcards=None):
+    """The pilot's CG summaries, when a precision target needs <p_k>."""
+    if not PRECISION.needs_fields:
+        return []
+    return [f"{cg_dir(D, f, r)}/kinetic_pressure.nc" for D, f, r in PILOT_RUNS
+            if (D, f) in SNAPSHOT_RUNS]
 
 
 HAS_FIELDS = bool(SNAPSHOT_RUNS)

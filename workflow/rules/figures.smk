@@ -21,5 +21,7 @@ rule figures:
         f"{ROOT}/logs/figures.log",
     benchmark:
         f"{ROOT}/benchmarks/figures.tsv"
+    conda:
+        ENV
     script:
         "../scripts/figures.py"

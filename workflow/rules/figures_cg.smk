@@ -22,5 +22,7 @@ rule figures_cg:
         f"{ROOT}/logs/figures_cg.log",
     benchmark:
         f"{ROOT}/benchmarks/figures_cg.tsv"
+    conda:
+        ENV
     script:
         "../scripts/figures_cg.py"

@@ -19,13 +19,16 @@ rule movie:
         page=report(f"{ROOT}/movies/D{{D}}mm_f{{f}}Hz_r{{r}}.html",
                     caption="../report/movie.rst", category="Movies"),
     params:
+        cli=SILOSTUDY,
         max_fps=_movie.get("max_fps", 20.0),
     log:
         f"{ROOT}/logs/movie-D{{D}}mm_f{{f}}Hz_r{{r}}.log",
     benchmark:
         f"{ROOT}/benchmarks/movie-D{{D}}mm_f{{f}}Hz_r{{r}}.tsv"
+    conda:
+        ENV
     shell:
-        ("{SILOSTUDY} movie {input} --out {output.gif} --page {output.page} "
+        ("{params.cli} movie {input} --out {output.gif} --page {output.page} "
          "--max-fps {params.max_fps} > {log} 2>&1")
 
 

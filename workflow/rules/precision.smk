@@ -3,13 +3,6 @@
 # precision block the plan is `sweep.replicates` of everything and adds nothing.
 
 
-def pilot_cg(wildcards=None):
-    if not PRECISION.needs_fields:
-        return []
-    return [f"{cg_dir(run_dir(D, f, r))}/kinetic_pressure.nc" for D, f, r in PILOT_RUNS
-            if (D, f) in SNAPSHOT_RUNS]
-
-
 checkpoint plan:
     """How many replicates each orifice needs: Stein's two-stage rule, capped by the budget."""
     input:
@@ -19,6 +12,7 @@ checkpoint plan:
         replicates=f"{ROOT}/plan/replicates.yaml",
         plan=f"{ROOT}/plan/plan.nc",
     params:
+        provenance=PROVENANCE,
         precision=config.get("precision", {}),
         replicates=PILOT,
         cells=CELLS,
@@ -31,6 +25,8 @@ checkpoint plan:
         flowrate=config.get("flowrate", {}),
     log:
         f"{ROOT}/logs/plan.log",
+    conda:
+        ENV
     script:
         "../scripts/plan.py"
 
@@ -44,7 +40,11 @@ rule precision:
         fields=[f"{ROOT}/tables/kinetic_pressure.nc"] if HAS_FIELDS else [],
     output:
         f"{ROOT}/tables/precision.nc",
+    params:
+        provenance=PROVENANCE,
     log:
         f"{ROOT}/logs/precision.log",
+    conda:
+        ENV
     script:
         "../scripts/precision.py"

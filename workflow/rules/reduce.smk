@@ -10,11 +10,14 @@ rule flowrate:
     output:
         f"{ROOT}/tables/flowrate.nc",
     params:
+        provenance=PROVENANCE,
         settings=config.get("flowrate", {}),
     log:
         f"{ROOT}/logs/flowrate.log",
     benchmark:
         f"{ROOT}/benchmarks/flowrate.tsv"
+    conda:
+        ENV
     script:
         "../scripts/flowrate.py"
 
@@ -26,8 +29,12 @@ rule contrasts:
         fields=[f"{ROOT}/tables/kinetic_pressure.nc"] if HAS_FIELDS else [],
     output:
         f"{ROOT}/tables/contrasts.nc",
+    params:
+        provenance=PROVENANCE,
     log:
         f"{ROOT}/logs/contrasts.log",
+    conda:
+        ENV
     script:
         "../scripts/contrasts.py"
 
@@ -39,11 +46,14 @@ rule fits:
     output:
         f"{ROOT}/tables/fits.nc",
     params:
+        provenance=PROVENANCE,
         draws=config.get("fits", {}).get("bootstrap_draws", 400),
     log:
         f"{ROOT}/logs/fits.log",
     benchmark:
         f"{ROOT}/benchmarks/fits.tsv"
+    conda:
+        ENV
     script:
         "../scripts/fits.py"
 
@@ -56,7 +66,11 @@ rule findings:
         fields=[f"{ROOT}/tables/kinetic_pressure.nc"] if HAS_FIELDS else [],
     output:
         f"{ROOT}/tables/findings.nc",
+    params:
+        provenance=PROVENANCE,
     log:
         f"{ROOT}/logs/findings.log",
+    conda:
+        ENV
     script:
         "../scripts/findings.py"

@@ -15,6 +15,8 @@ rule table_html:
         table="|".join(TABLES),
     log:
         f"{ROOT}/logs/table_html-{{table}}.log",
+    conda:
+        ENV
     script:
         "../scripts/table_html.py"
 
@@ -27,5 +29,7 @@ rule findings_html:
                category="Findings"),
     log:
         f"{ROOT}/logs/table_html-findings.log",
+    conda:
+        ENV
     script:
         "../scripts/table_html.py"

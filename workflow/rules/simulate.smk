@@ -10,12 +10,14 @@ rule study_config:
         f"{ROOT}/logs/study_config-{PROTOCOL}.log",
     benchmark:
         f"{ROOT}/benchmarks/study_config-{PROTOCOL}.tsv"
-    run:
-        for path, with_discharge in ((output.fill, False), (output.discharge, True)):
-            with open(path, "w") as fh:
-                yaml.safe_dump(physics_doc(config, with_discharge), fh, sort_keys=True)
-        with open(log[0], "w") as fh:
-            fh.write(f"physics {PHYSICS}, protocol {PROTOCOL}\n")
+    params:
+        fill=lambda wc: physics_doc(config, False),
+        discharge=lambda wc: physics_doc(config, True),
+        hashes=f"physics {PHYSICS}, protocol {PROTOCOL}",
+    conda:
+        ENV
+    script:
+        "../scripts/study_config.py"
 
 
 rule fill:
@@ -32,18 +34,17 @@ rule fill:
     resources:
         mem_mb=lambda wc: 500 + STUDY.count // 200,
         runtime=lambda wc: estimated_minutes(0.5),
+    params:
+        cli=SILOSTUDY,
+    conda:
+        ENV
     shell:
-        "{SILOSTUDY} fill {input.config} --seed {wildcards.seed} --threads {threads} "
+        "{params.cli} fill {input.config} --seed {wildcards.seed} --threads {threads} "
         "--out {output} 2> {log}"
 
 
-def fill_of(wildcards):
-    seed = SEEDS[int(wildcards.r)]
-    return f"{ROOT}/fill/{PHYSICS}/seed{seed}.nc"
-
-
 DISCHARGE_CMD = (
-    "{SILOSTUDY} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
+    "{params.cli} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
     "--frequency {wildcards.f} --threads {threads} --snapshots {params.snapshots} "
     "--out {params.out} 2> {log}"
 )
@@ -57,6 +58,7 @@ rule discharge:
     output:
         f"{ROOT}/runs/{PROTOCOL}/plain/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
     params:
+        cli=SILOSTUDY,
         diameter=lambda wc: float(wc.D) / 1000.0,
         snapshots="off",
         out=lambda wc, output: os.path.dirname(output[0]),
@@ -68,6 +70,8 @@ rule discharge:
     resources:
         mem_mb=lambda wc: 500 + STUDY.count // 100,
         runtime=lambda wc: estimated_minutes(),
+    conda:
+        ENV
     shell:
         DISCHARGE_CMD
 
@@ -77,6 +81,7 @@ use rule discharge as discharge_with_snapshots with:
         discharge=f"{ROOT}/runs/{PROTOCOL}/snap/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",
         snapshots=f"{ROOT}/runs/{PROTOCOL}/snap/D{{D}}mm_f{{f}}Hz_r{{r}}/snapshots.nc",
     params:
+        cli=SILOSTUDY,
         diameter=lambda wc: float(wc.D) / 1000.0,
         snapshots="config",
         out=lambda wc, output: os.path.dirname(output[0]),

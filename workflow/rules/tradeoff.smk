@@ -1,63 +1,8 @@
 # The speed-accuracy trade study (config/tradeoff.yaml): ladders of one lever at a time, every
 # rung run for the same fill seeds as its reference (paired replicates), a pilot of every rung
 # first, then the replicates each lever needs for its precision targets, within the budget
-# (checkpoint tradeoff_plan). silostudy.tradeoff holds the rungs, the table and the plan.
-import os
-import sys
-
-import yaml
-
-from silostudy.silo.config import study_from_dict
-from silostudy.tradeoff import kind_of, rungs_of, simulations
-from silostudy.validate import ConfigError
-
-TROOT = f"results/{config['study']}"
-# the package's CLI with the interpreter that runs Snakemake (no reliance on PATH)
-SILOSTUDY = f"{sys.executable} -m silostudy.cli"
-BASE = config["base"]
-LEVERS = config["levers"]
-REPS = config["replicates"]
-TARGETS = config.get("targets", {})
-SEEDS = BASE["fill"]["seeds"]
-try:
-    study_from_dict(dict(BASE))
-    for lever, spec in LEVERS.items():
-        if spec["reference"] not in spec["rungs"]:
-            raise ConfigError(f"key 'levers.{lever}.reference': {spec['reference']}; allowed: one "
-                              f"of its rungs {spec['rungs']}")
-    if REPS["max"] > len(SEEDS):
-        raise ConfigError(f"key 'replicates.max': {REPS['max']}; allowed: at most the number of "
-                          f"base.fill.seeds ({len(SEEDS)})")
-    SIMS, RUNG_SIM = simulations(BASE, LEVERS)
-    for doc in SIMS.values():
-        study_from_dict(dict(doc))
-except ConfigError as exc:
-    raise WorkflowError(f"invalid trade-study config: {exc}")
-
-CASES = [(float(D), float(f)) for D, f in config["cases"]]
-CASE_LABELS = [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in CASES]
-for _q, _per_case in TARGETS.items():
-    for _case in _per_case:
-        if _case not in CASE_LABELS:
-            raise WorkflowError(f"invalid trade-study config: key 'targets.{_q}.{_case}': allowed: "
-                                f"one of the cases {CASE_LABELS}")
-RUNGS = rungs_of(LEVERS)
-
-
-def width_of(lever, value):
-    """Coarse-graining width in grain radii of a rung (cg_width rungs vary it)."""
-    return value if kind_of(lever, LEVERS[lever]) == "cg_width" else 1.0
-
-
-def run_paths(sim, case, r, width=1.0):
-    run = f"{TROOT}/sims/{sim}/{case}/seed{SEEDS[r]}"
-    cg = f"{TROOT}/cg/{sim}/w{width:g}/{case}/seed{SEEDS[r]}"
-    return run, cg
-
-
-PILOT = [(sim, case, r, width_of(lv, v)) for lv, v in RUNGS
-         for sim in [RUNG_SIM[(lv, v)]] for case in CASE_LABELS for r in range(REPS["pilot"])]
-PILOT = sorted(set(PILOT))
+# (checkpoint tradeoff_plan). silostudy.tradeoff holds the rungs, the table and the plan; the
+# shared names are in tradeoff_common.smk.
 
 
 rule tradeoff:
@@ -83,6 +28,8 @@ rule stability:
         f"{TROOT}/benchmarks/stability.tsv"
     params:
         cli=SILOSTUDY,
+    conda:
+        ENV
     shell:
         "{params.cli} stability --out {output.table} > {log} 2>&1"
 
@@ -94,6 +41,8 @@ rule tradeoff_config:
         doc=lambda wc: SIMS[wc.sim],
     log:
         f"{TROOT}/logs/config-{{sim}}.log",
+    conda:
+        ENV
     script:
         "../scripts/write_yaml.py"
 
@@ -109,6 +58,8 @@ rule tradeoff_fill:
         f"{TROOT}/benchmarks/fill-{{sim}}-seed{{seed}}.tsv"
     params:
         cli=SILOSTUDY,
+    conda:
+        ENV
     shell:
         "{params.cli} fill {input} --seed {wildcards.seed} --out {output} 2> {log}"
 
@@ -128,6 +79,8 @@ rule tradeoff_discharge:
         f"{TROOT}/logs/discharge-{{sim}}-D{{D}}mm_f{{f}}Hz-seed{{seed}}.log",
     benchmark:
         f"{TROOT}/benchmarks/discharge-{{sim}}-D{{D}}mm_f{{f}}Hz-seed{{seed}}.tsv"
+    conda:
+        ENV
     shell:
         "{params.cli} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
         "--frequency {wildcards.f} --out {params.out} 2> {log}"
@@ -151,13 +104,10 @@ rule tradeoff_cg:
         f"{TROOT}/logs/cg-{{sim}}-w{{width}}-{{case}}-seed{{seed}}.log",
     benchmark:
         f"{TROOT}/benchmarks/cg-{{sim}}-w{{width}}-{{case}}-seed{{seed}}.tsv"
+    conda:
+        ENV
     script:
         "../scripts/coarse_grain.py"
-
-
-def entry_inputs(runs):
-    return {"discharges": [f"{run_paths(s, c, r)[0]}/discharge.nc" for s, c, r, w in runs],
-            "pressures": [f"{run_paths(s, c, r, w)[1]}/kinetic_pressure.nc" for s, c, r, w in runs]}
 
 
 checkpoint tradeoff_plan:
@@ -176,18 +126,13 @@ checkpoint tradeoff_plan:
         replicates=REPS,
         targets=TARGETS,
         flowrate=BASE.get("flowrate", {}),
-        root=TROOT,
+        root=lambda wc, output: os.path.dirname(output[0]),
     log:
         f"{TROOT}/logs/tradeoff_plan.log",
+    conda:
+        ENV
     script:
         "../scripts/tradeoff_plan.py"
-
-
-def planned_runs():
-    with open(checkpoints.tradeoff_plan.get().output[0]) as fh:
-        plan = yaml.safe_load(fh)
-    return sorted({(RUNG_SIM[(lv, v)], case, r, width_of(lv, v)) for lv, v in RUNGS
-                   for case in CASE_LABELS for r in range(plan[RUNG_SIM[(lv, v)]])})
 
 
 rule tradeoff_table:
@@ -208,9 +153,11 @@ rule tradeoff_table:
         seeds=SEEDS,
         targets=TARGETS,
         flowrate=BASE.get("flowrate", {}),
-        root=TROOT,
+        root=lambda wc, output: os.path.dirname(output.table),
     log:
         f"{TROOT}/logs/tradeoff_table.log",
+    conda:
+        ENV
     script:
         "../scripts/tradeoff_table.py"
 
@@ -225,5 +172,7 @@ rule tradeoff_html:
         name="tradeoff|certified",
     log:
         f"{TROOT}/logs/html-{{name}}.log",
+    conda:
+        ENV
     script:
         "../scripts/table_html.py"

@@ -2,6 +2,7 @@
 import time
 
 from silostudy.io import write_netcdf
+from silostudy.provenance import for_rule
 from silostudy.reduce.cgfields import CGSettings, RunFields
 
 log = open(snakemake.log[0], "w")
@@ -18,7 +19,8 @@ def progress(k, n):
 
 run = RunFields(snakemake.input.snapshots, snakemake.input.discharge,
                 CGSettings(**settings)).compute(progress)
-write_netcdf(run.fields, snakemake.output.fields)
-write_netcdf(run.mean, snakemake.output.orifice)
-write_netcdf(run.summary, snakemake.output.pressure)
+prov = for_rule(snakemake)   # the inputs' hashes, once
+write_netcdf(run.fields, snakemake.output.fields, provenance=prov)
+write_netcdf(run.mean, snakemake.output.orifice, provenance=prov)
+write_netcdf(run.summary, snakemake.output.pressure, provenance=prov)
 print(run.summary, file=log)

@@ -5,6 +5,7 @@ import xarray as xr
 import yaml
 
 from silostudy.io import benchmark_seconds, write_netcdf
+from silostudy.provenance import for_rule
 from silostudy.plan import Precision, make_plan, replicates_of
 from silostudy.reduce.cgfields import kinetic_pressure_table
 from silostudy.reduce.flowrate import flowrate_table
@@ -29,7 +30,7 @@ plan = make_plan(precision, flow, fields, run_cost, sum(fill_costs) / len(fill_c
                  sorted({float(f) for f in flow.f.values}), spent)
 replicates = replicates_of(plan, list(flow.D.values), precision.pilot_replicates)
 labels = {f"{D * 1e3:g}": n for D, n in replicates.items()}
-write_netcdf(plan, snakemake.output.plan)
+write_netcdf(plan, snakemake.output.plan, provenance=for_rule(snakemake))
 with open(snakemake.output.replicates, "w") as fh:
     yaml.safe_dump({D: labels[D] for D, _ in p.cells}, fh)
 print(f"pilot: {precision.pilot_replicates} fills, {spent / 3600:.3g} core-hours; planned in all "

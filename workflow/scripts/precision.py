@@ -4,6 +4,7 @@ import sys
 import xarray as xr
 
 from silostudy.io import write_netcdf
+from silostudy.provenance import for_rule
 from silostudy.plan import precision_table
 
 sys.stderr = open(snakemake.log[0], "w")
@@ -11,7 +12,7 @@ i = snakemake.input
 fields = xr.load_dataset(i.fields[0]) if i.fields else None
 table = precision_table(xr.load_dataset(i.plan), xr.load_dataset(i.flowrate), fields,
                         xr.load_dataset(i.contrasts))
-write_netcdf(table, snakemake.output[0])
+write_netcdf(table, snakemake.output[0], provenance=for_rule(snakemake))
 for label, h, got, met, cut in zip(table.target.values, table.half_width_target.values,
                                    table.half_width_reached.values, table.met.values,
                                    table.cut_by_budget.values):

@@ -3,6 +3,7 @@ figure, certified.nc and the profile table (markdown)."""
 import sys
 
 from silostudy.io import write_netcdf
+from silostudy.provenance import for_rule
 from silostudy.plots.tradeoff import error_vs_cost
 from silostudy.tradeoff import certified_table, profile_table, read_entries, run_values, tradeoff_table
 
@@ -13,9 +14,10 @@ values = run_values(entries, p.levers, [tuple(c) for c in p.cases], p.seeds)
 table = tradeoff_table(values, p.levers, {f"{q} {c}": h for q, per in p.targets.items()
                                           for c, h in per.items()})
 certified = certified_table(table)
-write_netcdf(values, snakemake.output.values)
-write_netcdf(table, snakemake.output.table)
-write_netcdf(certified, snakemake.output.certified)
+prov = for_rule(snakemake)   # the inputs' hashes, once
+write_netcdf(values, snakemake.output.values, provenance=prov)
+write_netcdf(table, snakemake.output.table, provenance=prov)
+write_netcdf(certified, snakemake.output.certified, provenance=prov)
 error_vs_cost(table, snakemake.output.figure)
 with open(snakemake.output.profiles, "w") as fh:
     fh.write(profile_table(certified) + "\n")

@@ -42,6 +42,8 @@ class Study:
     clog_time: float
     snapshots: dict
     stand_in: dict | None = None
+    #: the config file the study was read from (its SHA-256 goes into every output)
+    source: str | None = None
 
     @property
     def radius(self) -> float:
@@ -167,7 +169,8 @@ def _check_precision(p: dict, sweep: dict, seeds: int) -> None:
 
 
 def load_study(path: str | Path) -> Study:
-    return study_from_dict(read_yaml(path))
+    import dataclasses
+    return dataclasses.replace(study_from_dict(read_yaml(path)), source=str(path))
 
 
 def describe_study(doc: dict) -> str:

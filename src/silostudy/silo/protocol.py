@@ -7,6 +7,7 @@ of an uninterrupted run (the run is deterministic for a given thread count).
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import sys
 import time
@@ -21,6 +22,7 @@ from ..dem.engine import Engine
 from ..dem.watchdog import SimulationError, diagnose
 from ..io import SnapshotWriter, load_checkpoint, save_checkpoint, write_netcdf
 from ..progress import Progress
+from ..provenance import provenance, sha256_file
 from ..regime import RegimeGuard, check_time_step, kinetic_ceiling as energy_ceiling
 from ..validate import ConfigError
 from .config import FILL_SPEED, G, Study, load_study
@@ -80,8 +82,9 @@ def _attrs(study: Study, **extra) -> dict:
          "youngs_modulus": study.material.youngs_modulus,
          "poisson_ratio": study.material.poisson_ratio,
          "shear_modulus": study.material.shear, "restitution": study.material.restitution,
-         "friction": study.material.friction, "density": study.material.density,
-         "physics_hash": study.physics_hash()}
+         "friction": study.material.friction, "density": study.material.density}
+    a.update(provenance(doc["study"], [study.source] if study.source else (),
+                        physics_hash=study.physics_hash(), protocol_hash=study.discharge_hash()))
     a.update(extra)
     return a
 
@@ -163,6 +166,7 @@ def _load_fill(study: Study, path: Path) -> xr.Dataset:
     if not path.is_file():
         raise ConfigError(f"no such fill file: {path}")
     ds = xr.load_dataset(path)
+    ds.attrs["_inputs"] = json.dumps([{"path": str(path), "sha256": sha256_file(path)}])
     if ds.attrs.get("physics_hash") != study.physics_hash():
         raise ConfigError(f"fill {path} was made with other physics (material, grains, silo, "
                           "time step or fill settings differ from this config); run `silostudy fill` "
@@ -292,7 +296,8 @@ def _stand_in(study: Study, filled: xr.Dataset, diameter: float, frequency: floa
                       clogs=int(ds.sizes["clog"]), record_interval=study.record_interval,
                       duration=study.duration, discharge_hash=study.discharge_hash(),
                       steps=0, max_overlap=0.0, neighbour_rebuilds=0, particle_steps=0,
-                      stand_in=synthetic, true_flow_rate=q)
+                      stand_in=synthetic, true_flow_rate=q,
+                      inputs=filled.attrs.get("_inputs", "[]"))
     write_netcdf(ds, out / "discharge.nc")
     return ds
 
@@ -332,6 +337,7 @@ def _discharge_dataset(study, recorder, status, diameter, frequency, filled, eng
         coords={"time": ("time", np.array(recorder.times), {"units": "s"})},
         attrs=_attrs(study, status=status, orifice_diameter=diameter,
                      rotation_frequency=frequency, seed=int(filled.attrs.get("seed", -1)),
+                     inputs=filled.attrs.get("_inputs", "[]"),
                      total_mass=recorder.total_mass, clogs=n_clogs,
                      record_interval=study.record_interval, duration=study.duration,
                      discharge_hash=study.discharge_hash(), steps=engine.step_count,
