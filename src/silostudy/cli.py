@@ -1,4 +1,4 @@
-"""The one entry point: `silostudy run | check | bench | fill | discharge`.
+"""The one entry point: `silostudy run | check | status | bench | fill | discharge | ...`.
 
 Bad input raises ConfigError anywhere below; it is printed as one clear message and the process
 exits with code 2 before any long work starts.
@@ -70,6 +70,11 @@ def _cmd_movie(a) -> None:
         print(f"wrote {movie_page(a.out, a.page)}")
 
 
+def _cmd_status(a) -> None:
+    from .study import study_status
+    print(study_status(a.study, a.config))
+
+
 def _cmd_bench(a) -> None:
     from .bench import main as bench_main
     bench_main(a)
@@ -118,6 +123,12 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--max-fps", type=float, default=20.0,
                    help="frames per second at most (denser snapshots play slowed down)")
     m.set_defaults(func=_cmd_movie)
+
+    st = sub.add_parser("status", help="which runs of a study are done, running, failed, missing")
+    st.add_argument("study", help="the study's folder, results/<study>")
+    st.add_argument("--config", help="its config: the runs not started count as missing, and "
+                    "the remaining core-hours are estimated")
+    st.set_defaults(func=_cmd_status)
 
     b = sub.add_parser("bench", help="particle-steps per second on the standard benchmark scene")
     b.add_argument("--particles", type=int, default=4000)

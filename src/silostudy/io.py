@@ -91,6 +91,7 @@ class SnapshotWriter:
         ds.createDimension("wxyz", 4)
         t = ds.createVariable("time", "f8", ("time",))
         t.units = "s"
+        t.long_name = "simulated time"
         for name, (ncomp, units, long_name) in fields.items():
             dims = ("time", "grain") + (("xyz",) if ncomp == 3 else ("wxyz",) if ncomp == 4 else ())
             v = ds.createVariable(name, "f8", dims, zlib=True, complevel=1,
@@ -99,6 +100,7 @@ class SnapshotWriter:
             v.long_name = long_name
         ds.setncatts({k: _attr(v) for k, v in attrs.items()})
         ds.setncattr("silostudy_version", __version__)
+        ds.setncattr("Conventions", "CF-1.10")
 
     def seek(self, k: int) -> None:
         """Continue writing at record k (after a resume), contacts included."""
@@ -112,18 +114,22 @@ class SnapshotWriter:
         if "contact_start" in ds.variables:
             return
         ds.createDimension("contact", None)
-        ds.createVariable("contact_start", "i8", ("time",)).long_name = \
-            "index of the snapshot's first contact along dim contact"
-        ds.createVariable("contact_count", "i8", ("time",)).long_name = "contacts in the snapshot"
-        v = ds.createVariable("contact_first", "i8", ("contact",))
-        v.long_name = "grain the force acts on"
-        v = ds.createVariable("contact_second", "i8", ("contact",))
-        v.long_name = "partner grain, or -1 - wall index for a wall (0: bottom, 1: lateral)"
+        for name, dims, long_name in (
+                ("contact_start", ("time",), "index of the snapshot's first contact along dim "
+                                             "contact"),
+                ("contact_count", ("time",), "contacts in the snapshot"),
+                ("contact_first", ("contact",), "grain the force acts on"),
+                ("contact_second", ("contact",), "partner grain, or -1 - wall index for a wall "
+                                                 "(0: bottom, 1: lateral)")):
+            v = ds.createVariable(name, "i8", dims)
+            v.units = "1"
+            v.long_name = long_name
         v = ds.createVariable("contact_force", "f8", ("contact", "xyz"), zlib=True, complevel=1)
         v.units = "N"
         v.long_name = "force on the first grain"
         v = ds.createVariable("contact_point", "f8", ("contact", "xyz"), zlib=True, complevel=1)
         v.units = "m"
+        v.long_name = "contact point"
 
     def append(self, time: float, values: dict[str, np.ndarray], contacts=None) -> None:
         """Write one snapshot; `contacts` = (first, second, force, point) arrays or None."""

@@ -153,7 +153,7 @@ def make_plan(precision: Precision, flow: xr.Dataset, cg: xr.Dataset | None,
                              spent, granted)
     labels = [t.label for t, *_ in rows]
     ds = xr.Dataset(
-        {"quantity": ("target", [t.quantity for t, *_ in rows]),
+        {"quantity": ("target", np.array([t.quantity for t, *_ in rows], dtype=str)),
          "D": ("target", [t.D for t, *_ in rows], {"units": "m"}),
          "f": ("target", [t.f for t, *_ in rows], {"units": "Hz"}),
          "f_ref": ("target", [np.nan if t.f_ref is None else t.f_ref for t, *_ in rows],
@@ -167,7 +167,7 @@ def make_plan(precision: Precision, flow: xr.Dataset, cg: xr.Dataset | None,
          "cut_by_budget": ("target", [int(planned[t.D] < n) for t, _, _, n in rows],
                            {"units": "1", "long_name": "1: the budget or max_replicates stops "
                                                        "short of the Stein total"})},
-        coords={"target": ("target", labels)},
+        coords={"target": ("target", np.array(labels, dtype=str))},
         attrs={"pilot_cost_core_hours": spent / 3600.0,
                "planned_cost_core_hours": cost / 3600.0,
                "budget_core_hours": precision.budget_core_hours,

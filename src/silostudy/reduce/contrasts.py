@@ -103,7 +103,7 @@ def study_contrasts(flow: xr.Dataset, cg: xr.Dataset | None = None,
             suffix = "contrast" if kind == "ratio" else "difference"
             parts.append(contrasts(cg[f"{k}_run"].rename(k), within, f_refs, f"{k}_{suffix}",
                                    kind, cg[k].attrs.get("units", "1")))
-    ds = xr.merge(parts, join="outer", combine_attrs="drop")
+    ds = xr.merge(parts, join="outer", combine_attrs="drop_conflicts")
     ds.attrs.update({"pairing": "by fill seed (replicate): each f of replicate r starts from "
                                 "the same fill",
                      "grain_diameter": flow.attrs.get("grain_diameter", np.nan)})

@@ -415,7 +415,8 @@ def findings_table(flow: xr.Dataset, fits: xr.Dataset, cg: xr.Dataset | None = N
          "beyond_accuracy": ("claim", np.array(beyond, dtype=int),
                              {"units": "1", "long_name": "1: rests on a run beyond the accuracy "
                                                          "limit"})},
-        coords={"claim": ("claim", [r.claim for r in rows])},
+        coords={"claim": ("claim", [r.claim for r in rows],
+                          {"units": "1", "long_name": "claim number (module docstring)"})},
         attrs={"verdicts": ", ".join(f"{r.claim}: {r.verdict}" for r in rows),
                "replicates": reps, "grain_diameter": d,
                **{k: v for k, v in flow.attrs.items() if k.startswith("regime_")}})

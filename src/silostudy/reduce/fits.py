@@ -207,7 +207,9 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
             [interval(boot_p[:, j, k], params[j, k]) for j in range(nf)]),
             {"units": units[name], "long_name": f"95% interval ({method})"})
     ds["covariance"] = (("f", "param", "param2"), np.array([r["cov"] for r in fits]),
-                        {"long_name": "covariance of (C, alpha1, alpha2)"})
+                        {"units": "1", "long_name": "covariance of (C, alpha1, alpha2) from the "
+                                                    "fit, each entry in the product of the two "
+                                                    "parameters' units"})
     ds["Dmin"] = ("f", dmin, {"units": "m", "long_name": "alpha2 ln alpha1"})
     ds["Dmin_stderr"] = ("f", dmin_err, {"units": "m", "long_name": "from the fit covariance"})
     ds["Dmin_interval"] = (("f", "bound"), np.array(

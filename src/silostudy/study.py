@@ -1,0 +1,116 @@
+"""A finished (or running) study as a user reads it: its tables in one xarray.DataTree, and where
+its runs stand.
+
+    import silostudy
+    tree = silostudy.open_study("results/default")
+    tree["tables/flowrate"].ds.Q                    # every table of tables/ by name
+    tree["runs/D36mm/f0.3Hz/r0"].ds.discharged_mass  # every run by (D, f, replicate)
+    print(silostudy.study_status("results/default")) # done / running / failed / missing
+
+Runs live under hash-keyed folders (runs/<protocol hash>/{plain,snap}/D<mm>mm_f<Hz>Hz_r<k>/); the
+tree addresses them by orifice, frequency and replicate instead, and keeps the folder in each
+run's `path` attribute.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import xarray as xr
+
+from .validate import ConfigError
+
+RUN = re.compile(r"D(?P<D>[0-9.]+)mm_f(?P<f>[0-9.]+)Hz_r(?P<r>\d+)$")
+
+
+def _runs(root: Path, protocol: str = "*"):
+    """(D label, f label, replicate, folder) of every run folder of a study (of one protocol
+    hash, or all)."""
+    for folder in sorted(root.glob(f"runs/{protocol}/*/*")):
+        m = RUN.match(folder.name)
+        if m and folder.is_dir():
+            yield m["D"], m["f"], int(m["r"]), folder
+
+
+def open_study(path: str | Path) -> xr.DataTree:
+    """The study's tables (tables/*.nc) and discharge records, as one DataTree: nodes
+    `tables/<name>` and `runs/D<mm>mm/f<Hz>Hz/r<k>` (lazily opened netCDF)."""
+    root = Path(path)
+    if not (root / "tables").is_dir() and not (root / "runs").is_dir():
+        raise ConfigError(f"no study at {root}: expected its tables/ or runs/ folder "
+                          "(results/<study>/ of a finished `snakemake` run)")
+    nodes: dict[str, xr.Dataset] = {}
+    for table in sorted((root / "tables").glob("*.nc")):
+        nodes[f"tables/{table.stem}"] = xr.open_dataset(table)
+    for D, f, r, folder in _runs(root):
+        record = folder / "discharge.nc"
+        if record.exists():
+            ds = xr.open_dataset(record)
+            ds.attrs["path"] = str(folder)
+            nodes[f"runs/D{D}mm/f{f}Hz/r{r}"] = ds
+    tree = xr.DataTree.from_dict(nodes)
+    tree.attrs["study"] = root.name
+    return tree
+
+
+@dataclass
+class StudyStatus:
+    """Where the runs of a study stand (`silostudy status`)."""
+
+    root: Path
+    done: list[str] = field(default_factory=list)
+    running: list[str] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)
+    missing: list[str] = field(default_factory=list)
+    remaining_core_hours: float = 0.0
+
+    def __str__(self) -> str:
+        lines = [f"study {self.root}: {len(self.done)} done, {len(self.running)} running "
+                 f"(checkpoint present), {len(self.failed)} failed, {len(self.missing)} missing"]
+        lines += [f"  running  {r}" for r in self.running]
+        lines += [f"  FAILED   {r}: {why}" for r, why in self.failed.items()]
+        lines += [f"  missing  {r}" for r in self.missing]
+        lines.append(f"estimated remaining: {self.remaining_core_hours:.3g} core-hours "
+                     "(silostudy.cost, an upper bound: grains leave)")
+        return "\n".join(lines)
+
+
+def study_status(path: str | Path, config: str | Path | None = None) -> StudyStatus:
+    """Done, running (a checkpoint is there), failed (discharge.failed.nc, with its cause) and
+    missing runs of a study; with its `config`, the runs it asks for that have no folder yet are
+    missing too, and their cost is estimated (silostudy.cost)."""
+    from .cost import run_core_seconds
+    from .silo.config import load_study
+    root = Path(path)
+    st = StudyStatus(root)
+    expected: set[tuple[str, str, int]] = set()
+    per_run = 0.0
+    protocol = "*"
+    if config is not None:
+        study = load_study(config)
+        sweep = study.doc.get("sweep", {})
+        reps = int(sweep.get("replicates", study.doc.get("precision", {}).get(
+            "pilot_replicates", 1)))
+        expected = {(f"{D * 1e3:g}", f"{f:g}", r) for D in sweep.get("diameters", [])
+                    for f in sweep.get("frequencies", []) for r in range(reps)}
+        per_run = run_core_seconds(study.count, study.duration, study.time_step) / 3600.0
+        protocol = study.discharge_hash()       # runs of other physics are not this study's
+    seen = set()
+    for D, f, r, folder in _runs(root, protocol):
+        label = f"D = {D} mm, f = {f} Hz, replicate {r}"
+        seen.add((D, f, r))
+        if (folder / "discharge.nc").exists():
+            st.done.append(label)
+        elif (folder / "discharge.failed.nc").exists():
+            failed = xr.open_dataset(folder / "discharge.failed.nc")
+            st.failed[label] = str(failed.attrs.get("failure", "no cause recorded"))
+            failed.close()
+        elif (folder / "checkpoint.npz").exists():
+            st.running.append(label)
+        else:
+            st.missing.append(label)
+    for D, f, r in sorted(expected - seen):
+        st.missing.append(f"D = {D} mm, f = {f} Hz, replicate {r}")
+    st.remaining_core_hours = per_run * (len(st.missing) + len(st.running) + len(st.failed))
+    return st
