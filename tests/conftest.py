@@ -13,8 +13,9 @@ RADIUS = 2.9e-3
 DENSITY = 2655.0
 
 
-def material(e=0.9, mu=0.5, youngs=5e7, nu=0.3, shear=None):
-    return Material(youngs, nu, e, mu, DENSITY, shear)
+def material(e=0.9, mu=0.5, youngs=5e7, nu=0.3, shear=None, **conventions):
+    from silostudy.material import Conventions
+    return Material(youngs, nu, e, mu, DENSITY, shear, Conventions(**conventions))
 
 
 def contact(m: Material) -> Contact:

@@ -15,6 +15,24 @@ from scipy.optimize import brentq
 
 
 @dataclass(frozen=True)
+class Conventions:
+    """Choices of the contact model where DEM codes differ (silostudy's own are the defaults; the
+    cross-check with LIGGGHTS measures what each moves, README "Validation against LIGGGHTS").
+
+    normal_force: "clipped" (no attraction) or "attractive" (k delta - gamma v_n even below 0).
+    spring_rotation: "rescale" (the tangential spring keeps its length when rotated onto the
+    tangent plane) or "project" (projected only). damping: "calibrated" (beta that gives e
+    exactly with Hertz) or "textbook" (beta = ln e / sqrt(ln^2 e + pi^2)). wall_lever: "surface"
+    (wall torques at the wall surface point, arm r - overlap) or "radius" (arm r).
+    """
+
+    normal_force: str = "clipped"
+    spring_rotation: str = "rescale"
+    damping: str = "calibrated"
+    wall_lever: str = "surface"
+
+
+@dataclass(frozen=True)
 class Material:
     """Elastic and frictional properties of the grains (and of the walls).
 
@@ -29,6 +47,7 @@ class Material:
     friction: float
     density: float
     shear_modulus: float | None = None
+    conventions: Conventions = Conventions()
 
     @property
     def shear(self) -> float:

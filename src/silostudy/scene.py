@@ -14,7 +14,7 @@ import numpy as np
 from .dem.contact import Contact
 from .dem.engine import Engine
 from .dem.walls import PLATE, WallSet, first_wall_overlap
-from .material import Material, hertz_collision_time
+from .material import Conventions, Material, hertz_collision_time
 from .regime import apriori_speed, check_time_step, dt_limits  # noqa: F401 (dt_limits: API)
 from .validate import ConfigError, check, read_yaml
 
@@ -105,12 +105,13 @@ class Scene:
 
 
 def material_from(doc: dict) -> Material:
-    """A Material from the validated `material` mapping."""
+    """A Material from the validated `material` mapping (its `conventions`, when given)."""
     return Material(youngs_modulus=float(doc["youngs_modulus"]),
                     poisson_ratio=float(doc["poisson_ratio"]),
                     restitution=float(doc["restitution"]), friction=float(doc["friction"]),
                     density=float(doc["density"]),
-                    shear_modulus=float(doc["shear_modulus"]) if "shear_modulus" in doc else None)
+                    shear_modulus=float(doc["shear_modulus"]) if "shear_modulus" in doc else None,
+                    conventions=Conventions(**doc.get("conventions", {})))
 
 
 def lattice_packing(count: int, box, radius: float, seed: int = 0, gap: float = 0.02) -> np.ndarray:

@@ -42,19 +42,31 @@ class Contact(NamedTuple):
     kt: float         # 8 G*:   k_t = kt sqrt(R* delta)
     damp_n: float     # -2 sqrt(5/6) beta sqrt(2 Y*): gamma_n = damp_n sqrt(sqrt(R* delta) m*)
     damp_t: float     # -2 sqrt(5/6) beta sqrt(8 G*)
+    # model conventions (silostudy.material.Conventions; the defaults are silostudy's own, the
+    # alternatives those of other codes, for the cross-check with LIGGGHTS):
+    clip_normal: float = 1.0     # 1: F_n clipped at 0 (no attraction); 0: allowed below 0
+    rescale_spring: float = 1.0  # 1: the spring keeps its length when rotated onto the tangent
+    #                              plane; 0: it is projected only
+    wall_arm_radius: float = 0.0  # 0: wall torques act at the wall surface point (r - overlap);
+    #                               1: at the grain radius r
 
     @classmethod
     def of(cls, material) -> "Contact":
-        """From a silostudy.material.Material."""
+        """From a silostudy.material.Material (its conventions included)."""
+        conv = material.conventions
+        beta = material.textbook_beta if conv.damping == "textbook" else material.damping_beta
         return cls.from_moduli(material.effective_youngs_modulus,
-                               material.effective_shear_modulus, material.damping_beta,
-                               material.friction)
+                               material.effective_shear_modulus, beta, material.friction,
+                               clip_normal=float(conv.normal_force == "clipped"),
+                               rescale_spring=float(conv.spring_rotation == "rescale"),
+                               wall_arm_radius=float(conv.wall_lever == "radius"))
 
     @classmethod
-    def from_moduli(cls, y_eff: float, g_eff: float, beta: float, mu: float) -> "Contact":
+    def from_moduli(cls, y_eff: float, g_eff: float, beta: float, mu: float,
+                    **conventions) -> "Contact":
         return cls(y_eff, g_eff, beta, mu, 4.0 / 3.0 * y_eff, 8.0 * g_eff,
                    -2.0 * SQRT_5_6 * beta * math.sqrt(2.0 * y_eff),
-                   -2.0 * SQRT_5_6 * beta * math.sqrt(8.0 * g_eff))
+                   -2.0 * SQRT_5_6 * beta * math.sqrt(8.0 * g_eff), **conventions)
 
 
 @kernel(inline="always")
@@ -76,7 +88,8 @@ def hertz_mindlin(c, nx, ny, nz, overlap, r_eff, m_eff, vx, vy, vz, xix, xiy, xi
     v_n = vx * nx + vy * ny + vz * nz
     elastic = k_n * overlap
     f_n = elastic - gamma_n * v_n
-    f_n = 0.0 if f_n < 0.0 else f_n      # no attraction (a NaN stays NaN for the watchdog)
+    if f_n < 0.0 and c.clip_normal > 0.0:
+        f_n = 0.0                        # no attraction (a NaN stays NaN for the watchdog)
     # what the elastic force does on the relative motion but the contact does not pass on
     dissipated = (elastic - f_n) * v_n * dt if track else 0.0
 
@@ -101,9 +114,10 @@ def hertz_mindlin(c, nx, ny, nz, overlap, r_eff, m_eff, vx, vy, vz, xix, xiy, xi
                 scale = 1.0 + ratio * (0.5 - 0.125 * ratio)
             else:
                 scale = math.sqrt(1.0 + ratio)
-            xix *= scale
-            xiy *= scale
-            xiz *= scale
+            if c.rescale_spring > 0.0:
+                xix *= scale
+                xiy *= scale
+                xiz *= scale
     xix += tx * dt
     xiy += ty * dt
     xiz += tz * dt
@@ -112,7 +126,7 @@ def hertz_mindlin(c, nx, ny, nz, overlap, r_eff, m_eff, vx, vy, vz, xix, xiy, xi
     fy = -(k_t * xiy + gamma_t * ty)
     fz = -(k_t * xiz + gamma_t * tz)
     ft2 = fx * fx + fy * fy + fz * fz
-    f_coulomb = c.mu * f_n
+    f_coulomb = c.mu * abs(f_n)
     if ft2 > f_coulomb * f_coulomb:
         # sliding: cap the force at the Coulomb limit and truncate the spring to match
         ratio = f_coulomb / math.sqrt(ft2) if ft2 > 0.0 else 0.0

@@ -149,6 +149,79 @@ PLATE_KIND = WallKind(
     surface=plate_surface, trace=plate_trace, reach=lambda params: params[1], check=_check_plate)
 
 
+# ------------------------------------------------------------------- plate with a polygon hole
+@kernel(inline="always")
+def polygon_plate_closest(px, py, pz, ax, ay, az, r_hole, r_out, sides, x, y, z):
+    """A plate like `plane` whose hole is the regular polygon of `sides` sides inscribed in the
+    circle of radius r_hole (vertices at the angles 2 pi k / sides of the plate's first in-plane
+    axis), as a triangle mesh of the orifice makes it: over the hole, the closest point is on
+    the nearest edge (or vertex)."""
+    # the plate's in-plane frame (e1, e2), as _frame builds it
+    e1x, e1y, e1z = (1.0, 0.0, 0.0) if abs(ax) < 0.9 else (0.0, 1.0, 0.0)
+    d = e1x * ax + e1y * ay + e1z * az
+    e1x, e1y, e1z = e1x - d * ax, e1y - d * ay, e1z - d * az
+    norm = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    e1x, e1y, e1z = e1x / norm, e1y / norm, e1z / norm
+    e2x = ay * e1z - az * e1y
+    e2y = az * e1x - ax * e1z
+    e2z = ax * e1y - ay * e1x
+    dx = x - px
+    dy = y - py
+    dz = z - pz
+    u = dx * e1x + dy * e1y + dz * e1z
+    v = dx * e2x + dy * e2y + dz * e2z
+    rho = math.sqrt(u * u + v * v)
+    n = int(sides)
+    step = 2.0 * math.pi / n
+    theta = math.atan2(v, u) % (2.0 * math.pi)
+    k = int(theta / step) % n
+    # the edge of this sector, from vertex k to vertex k + 1
+    a0, a1 = k * step, (k + 1) * step
+    x0, y0 = r_hole * math.cos(a0), r_hole * math.sin(a0)
+    x1, y1 = r_hole * math.cos(a1), r_hole * math.sin(a1)
+    ex, ey = x1 - x0, y1 - y0
+    apothem = r_hole * math.cos(0.5 * step)
+    mid = a0 + 0.5 * step
+    inside = u * math.cos(mid) + v * math.sin(mid) < apothem
+    if inside:
+        t = ((u - x0) * ex + (v - y0) * ey) / (ex * ex + ey * ey)
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        cu, cv = x0 + t * ex, y0 + t * ey
+    elif rho > r_out:
+        cu, cv = u * r_out / rho, v * r_out / rho
+    else:
+        cu, cv = u, v
+    return (px + cu * e1x + cv * e2x, py + cu * e1y + cv * e2y, pz + cu * e1z + cv * e2z, True)
+
+
+def polygon_plate_surface(point, axis, params, extent, n: int = 72):
+    """The plate between the polygon and r_out (cut at extent[0]) as triangles."""
+    r_hole, r_out, sides = params[0], min(params[1], extent[0]), int(params[2])
+    u, v = _frame(axis)
+    t = np.arange(sides) * 2.0 * math.pi / sides
+    inner = np.asarray(point) + r_hole * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+    outer = np.asarray(point) + r_out * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+    a = np.arange(sides)
+    b = (a + 1) % sides
+    tri = np.concatenate([np.c_[a, b, sides + a], np.c_[b, sides + b, sides + a]])
+    return np.concatenate([inner, outer]), tri
+
+
+def polygon_plate_trace(point, axis, params, extent):
+    """Cut by the plane y = 0: as a circular plate, the hole's half-width at y = 0 being the
+    polygon's (its vertex at angle 0 lies on the x axis)."""
+    return plate_trace(point, axis, (params[0], params[1]), extent)
+
+
+POLYGON_PLATE_KIND = WallKind(
+    name="polygon_plane", axis_key="normal", axis_required=True,
+    params=("inner_radius", "outer_radius", "sides"),
+    defaults={"outer_radius": math.inf}, closest=polygon_plate_closest,
+    schema={"sides": {"type": "integer", "minimum": 3,
+                      "description": ">= 3 sides of the polygon inscribed in inner_radius"}},
+    surface=polygon_plate_surface, trace=polygon_plate_trace, reach=lambda params: params[1])
+
+
 # ---------------------------------------------------------------------------------- cylinder
 @kernel(inline="always")
 def cylinder_closest(px, py, pz, ax, ay, az, radius, _u1, _u2, x, y, z):
@@ -195,9 +268,10 @@ CYLINDER_KIND = WallKind(
 
 
 #: every kind; a kind's code is its index here
-KINDS: list[WallKind] = [PLATE_KIND, CYLINDER_KIND]
+KINDS: list[WallKind] = [PLATE_KIND, CYLINDER_KIND, POLYGON_PLATE_KIND]
 PLATE = 0
 CYLINDER = 1
+POLYGON_PLATE = 2
 
 
 def register(kind: WallKind) -> int:

@@ -227,10 +227,11 @@ def wall_forces_on_grain(i, g, walls, c, dt, track, wall_xi, wall_force):
         nz = ddz / dist
         overlap = r - dist
         # branch vector from the centre to the contact point on the wall surface: -dist * n
-        # (lever arm r - overlap; README, "The DEM core")
-        bx = -dist * nx
-        by = -dist * ny
-        bz = -dist * nz
+        # (lever arm r - overlap; README, "The DEM core"), or -r n (c.wall_arm_radius)
+        arm = r if c.wall_arm_radius > 0.0 else dist
+        bx = -arm * nx
+        by = -arm * ny
+        bz = -arm * nz
         vx = g.vpred[i, 0] + g.wpred[i, 1] * bz - g.wpred[i, 2] * by
         vy = g.vpred[i, 1] + g.wpred[i, 2] * bx - g.wpred[i, 0] * bz
         vz = g.vpred[i, 2] + g.wpred[i, 0] * by - g.wpred[i, 1] * bx

@@ -24,6 +24,15 @@ properties:
       restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]"}
       friction: {type: number, minimum: 0, description: ">= 0"}
       density: {type: number, exclusiveMinimum: 0, description: "kg/m^3, > 0"}
+      conventions:
+        type: object
+        additionalProperties: false
+        description: "model conventions where DEM codes differ (silostudy.material.Conventions)"
+        properties:
+          normal_force: {enum: [clipped, attractive]}
+          spring_rotation: {enum: [rescale, project]}
+          damping: {enum: [calibrated, textbook]}
+          wall_lever: {enum: [surface, radius]}
   gravity: {$ref: "#/$defs/vec3", description: "m/s^2, default [0, 0, -9.81]"}
   time_step: {type: number, exclusiveMinimum: 0, description: "s, > 0 and below the stability limit"}
   duration: {type: number, minimum: 0, description: "s, >= 0"}

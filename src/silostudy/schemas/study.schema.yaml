@@ -19,6 +19,15 @@ properties:
       restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "(0, 1]"}
       friction: {type: number, minimum: 0, description: ">= 0"}
       density: {type: number, exclusiveMinimum: 0, description: "kg/m^3, > 0"}
+      conventions:
+        type: object
+        additionalProperties: false
+        description: "model conventions where DEM codes differ (silostudy.material.Conventions; for the cross-check with LIGGGHTS)"
+        properties:
+          normal_force: {enum: [clipped, attractive]}
+          spring_rotation: {enum: [rescale, project]}
+          damping: {enum: [calibrated, textbook]}
+          wall_lever: {enum: [surface, radius]}
   grains:
     type: object
     additionalProperties: false
@@ -33,6 +42,7 @@ properties:
     properties:
       radius: {type: number, exclusiveMinimum: 0, description: "Rc in m, > 0"}
       height: {type: number, exclusiveMinimum: 0, description: "h in m, > 0"}
+      rim_sides: {type: integer, minimum: 3, description: ">= 3: the orifice a regular polygon of this many sides inscribed in the circle of diameter D, as a mesh makes it (default: the exact circle)"}
   time_step: {type: number, exclusiveMinimum: 0, description: "s, > 0 and below the measured stability limit for the restitution (silostudy check prints it)"}
   neighbour_skin: {type: number, exclusiveMinimum: 0, description: "m, > 0 (default d / 10: see README, Speed)"}
   threads: {type: integer, minimum: 1, description: "Numba threads per simulation job, >= 1"}
@@ -43,6 +53,7 @@ properties:
     required: [seeds]
     properties:
       seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, description: "one fill per seed; a replicate is a discharge from another seed's fill"}
+      protocol: {enum: [lattice, rain], description: "lattice (default): the grains start on the lowest sites of a dense lattice and settle in place; rain: on a dilute lattice up the silo, and fall"}
       settle_kinetic_energy: {type: number, exclusiveMinimum: 0, description: "J per grain, > 0: settled when the mean kinetic energy per grain is below it (default 1e-3 m g d)"}
       min_time: {type: number, minimum: 0, description: "s, >= 0"}
       max_time: {type: number, exclusiveMinimum: 0, description: "s, > 0: a fill that has not settled by then is an error"}

@@ -6,6 +6,8 @@ plug of the fill) is the same plate without a hole, so no rim test is paid for.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..dem.walls import WallSet
@@ -15,11 +17,18 @@ BOTTOM = 0  # index of the bottom plate in the silo's WallSet
 LATERAL = 1
 
 
-def silo_walls(radius: float, orifice_diameter: float = 0.0, omega: float = 0.0) -> WallSet:
+def silo_walls(radius: float, orifice_diameter: float = 0.0, omega: float = 0.0,
+               rim_sides: int | None = None) -> WallSet:
     """Bottom plate (hole of diameter `orifice_diameter`, rotating at `omega` rad/s about +z) and
-    the lateral cylinder of `radius` (m) at rest."""
+    the lateral cylinder of `radius` (m) at rest. With `rim_sides` the hole is the regular
+    polygon of that many sides inscribed in the circle (a mesh's orifice)."""
     walls = WallSet()
-    walls.add_plate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), r_in=0.5 * orifice_diameter, omega=omega)
+    if rim_sides and orifice_diameter > 0:
+        walls.add("polygon_plane", (0.0, 0.0, 0.0), (0.0, 0.0, 1.0),
+                  (0.5 * orifice_diameter, math.inf, float(rim_sides)), omega)
+    else:
+        walls.add_plate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), r_in=0.5 * orifice_diameter,
+                        omega=omega)
     walls.add_cylinder((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), radius)
     return walls
 

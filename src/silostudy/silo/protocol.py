@@ -30,6 +30,11 @@ from .geometry import lattice_in_cylinder, silo_walls
 from .record import CLOGGED, EMPTIED, FINISHED, FLOWING, DischargeRecorder
 
 
+#: the lattice's gap (in grain radii) of the `rain` fill protocol: spacing 1.4 d, the grains
+#: start up to ~0.35 m high in the cross-check's silo and fall
+RAIN_GAP = 0.2
+
+
 class Checkpointer:
     """Saves engine + protocol state every `interval` wall-clock seconds, atomically."""
 
@@ -100,7 +105,7 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
     out = Path(out)
     _set_threads(study)
     rng_pos = lattice_in_cylinder(study.count, study.radius, study.silo_radius, study.silo_height,
-                                  seed)
+                                  seed, gap=RAIN_GAP if study.fill_protocol == "rain" else 0.03)
     rng = np.random.default_rng(seed + 7919)
     vel = rng.normal(scale=FILL_SPEED / 4, size=rng_pos.shape)
     engine = silo_engine(study, rng_pos, vel)
@@ -203,7 +208,8 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
     want_snapshots = "interval" in snaps
     engine = silo_engine(study, filled.position.values, filled.velocity.values,
                      filled.angular_velocity.values,
-                     silo_walls(study.silo_radius, diameter, omega), sink_z=-study.sink_depth,
+                     silo_walls(study.silo_radius, diameter, omega, study.rim_sides),
+                     sink_z=-study.sink_depth,
                      contact_output=want_snapshots and bool(snaps.get("contacts", False)))
     recorder = DischargeRecorder(engine.by_id("mass", 0.0), study.clog_time)
     tag = f"{study.discharge_hash()}-D{diameter!r}-f{frequency!r}-{filled.attrs.get('seed')}"
