@@ -14,7 +14,21 @@ if not config:
     configfile: "config/config.yaml"
 
 
-if "levers" in config:
+if "liggghts" in config:
+    # cross-code validation: snakemake -j2 crosscheck --configfile config/crosscheck.yaml
+    validate(config, "workflow/schemas/crosscheck.schema.yaml")
+
+    include: "workflow/rules/software.smk"
+    include: "workflow/rules/crosscheck_common.smk"
+    include: "workflow/rules/crosscheck.smk"
+
+    localrules:
+        crosscheck,
+        cc_config,
+        cc_tables,
+        cc_html,
+
+elif "levers" in config:
     # the speed-accuracy trade study: snakemake -j2 tradeoff --configfile config/tradeoff.yaml
     validate(config, "workflow/schemas/tradeoff.schema.yaml")
 

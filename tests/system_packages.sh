@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Debian packages the system tests need: a real single-node SLURM with accounting (tests/test_slurm.py)
-# and a headless browser for the report (tests/test_report.py). Installs whatever is missing when it
+# a headless browser for the report (tests/test_report.py) and LIGGGHTS 3.8 for the cross-check
+# (tests/test_crosscheck.py). Installs whatever is missing when it
 # can (root + apt-get); otherwise it writes why into the status file, and those tests fail with that
 # reason (set SILOSTUDY_SYSTEM_TESTS=skip to skip them on a machine without root).
 set -uo pipefail
 status=${1:-.venv/system-packages.txt}
 mkdir -p "$(dirname "$status")"
-packages="slurm-wlm slurmdbd munge mariadb-server chromium fonts-dejavu-core"
-commands="slurmctld slurmd slurmdbd sbatch sacct munged mungekey mariadbd mariadb-install-db chromium"
+packages="slurm-wlm slurmdbd munge mariadb-server chromium fonts-dejavu-core liggghts"
+commands="slurmctld slurmd slurmdbd sbatch sacct munged mungekey mariadbd mariadb-install-db chromium liggghts"
 missing=""
 for c in $commands; do command -v "$c" >/dev/null 2>&1 || missing="$missing $c"; done
 if [ -z "$missing" ]; then

@@ -47,8 +47,9 @@ def write_netcdf(ds: xr.Dataset, path: str | Path, provenance: dict | None = Non
     return path
 
 
-def benchmark_seconds(path: str | Path) -> float:
-    """Wall seconds of a job from its Snakemake benchmark file (TSV, column `s`); NaN if absent."""
+def benchmark_seconds(path: str | Path, column: str = "s") -> float:
+    """A job's figure from its Snakemake benchmark file (TSV): `s` wall seconds, `cpu_time`
+    CPU seconds (user + system, all threads); NaN if absent."""
     p = Path(path)
     if not p.is_file():
         return float("nan")
@@ -56,7 +57,18 @@ def benchmark_seconds(path: str | Path) -> float:
     if len(lines) < 2:
         return float("nan")
     header, row = lines[0].split("\t"), lines[-1].split("\t")
-    return float(row[header.index("s")])
+    try:
+        return float(row[header.index(column)])
+    except (ValueError, IndexError):
+        return float("nan")
+
+
+def core_seconds(path: str | Path, threads: int = 1) -> float:
+    """Core-seconds a job held: wall time x threads. (Snakemake's `cpu_time` samples the process
+    every few seconds and misses the end of a job: 30-40% short on the 50 s discharges of the
+    reproduce study. Wall time is right on a machine the study has to itself, and grows when
+    other work shares it.)"""
+    return benchmark_seconds(path) * threads
 
 
 def config_hash(doc) -> str:

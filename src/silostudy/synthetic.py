@@ -20,6 +20,8 @@ import numpy as np
 import xarray as xr
 from scipy import signal, stats
 
+from .silo.record import clogs_from_counts
+
 
 def clipped_mean(a: float) -> float:
     """E[max(0, 1 + a u)] for u ~ N(0, 1)."""
@@ -72,20 +74,10 @@ def synthetic_discharge(q: float, duration: float, *, seed: int = 0, run_seed: i
     if len(full):
         status, end_index = "emptied", int(full[0])
     # clogs as the recorder sees them: no grain for clog_time; at f = 0 the first one ends the run
-    exits = t[1:][np.diff(left) > 0]
-    marks = np.concatenate([[0.0], exits])
-    gap_after = np.diff(np.concatenate([marks, [t[end_index]]]))
-    held = np.nonzero(gap_after >= clog_time - 1e-12)[0]
-    starts = marks[held]
-    ends = np.concatenate([marks, [math.nan]])[held + 1]
-    if rotation_frequency == 0.0 and len(held):
-        k = int(np.searchsorted(t, starts[0] + clog_time - 1e-12))
-        if k < end_index:
-            status, end_index = "clogged", k
-            starts, ends = starts[:1], np.array([math.nan])
-    keep = starts < t[end_index]
-    starts, ends = starts[keep], ends[keep]
-    ends = np.where(ends > t[end_index], math.nan, ends)
+    starts, ends, end_index, clogged = clogs_from_counts(t, left, clog_time, end_index,
+                                                         rotation_frequency == 0.0)
+    if clogged:
+        status = "clogged"
     t, left = t[:end_index + 1], left[:end_index + 1]
     return xr.Dataset(
         {"discharged_mass": ("time", left * grain_mass, {"units": "kg"}),

@@ -242,7 +242,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
     width): discharge.nc, the CG summary, the benchmark file (core-seconds) and the study."""
     from pathlib import Path
 
-    from .io import benchmark_seconds
+    from .io import core_seconds
     from .reduce.flowrate import run_flow_rate
     from .reduce.intervals import FlowingRule
     from .validate import read_yaml
@@ -267,8 +267,8 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                     scale = value / float(dis.attrs["duration"])
                 cg = xr.load_dataset(Path(root) / "cg" / sim / f"w{width:g}" / case /
                                      f"seed{seeds[r]}" / "kinetic_pressure.nc")
-                core = benchmark_seconds(Path(root) / "benchmarks" /
-                                         f"discharge-{sim}-{case}-seed{seeds[r]}.tsv")
+                core = core_seconds(Path(root) / "benchmarks" /
+                                    f"discharge-{sim}-{case}-seed{seeds[r]}.tsv")
                 fields = {k: float(cg[k]) for k in ("kinetic_pressure",
                                                     "orifice_volume_fraction_mean",
                                                     "orifice_velocity_z_mean")}

@@ -4,7 +4,7 @@ import sys
 import xarray as xr
 import yaml
 
-from silostudy.io import benchmark_seconds, write_netcdf
+from silostudy.io import core_seconds, write_netcdf
 from silostudy.provenance import for_rule
 from silostudy.plan import Precision, make_plan, replicates_of
 from silostudy.reduce.cgfields import kinetic_pressure_table
@@ -22,9 +22,9 @@ fields = kinetic_pressure_table([xr.load_dataset(path) for path in i.fields]) if
 costs = {}
 for run, path in zip(runs, p.benchmarks):
     key = (float(run.attrs["orifice_diameter"]), float(run.attrs["rotation_frequency"]))
-    costs.setdefault(key, []).append(benchmark_seconds(path) * p.threads)
+    costs.setdefault(key, []).append(core_seconds(path, p.threads))
 run_cost = {k: sum(v) / len(v) for k, v in costs.items()}
-fill_costs = [benchmark_seconds(path) * p.threads for path in p.fill_benchmarks]
+fill_costs = [core_seconds(path, p.threads) for path in p.fill_benchmarks]
 spent = sum(sum(v) for v in costs.values()) + sum(fill_costs)
 plan = make_plan(precision, flow, fields, run_cost, sum(fill_costs) / len(fill_costs),
                  sorted({float(f) for f in flow.f.values}), spent)

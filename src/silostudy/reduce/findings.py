@@ -138,6 +138,15 @@ def claim1(flow: xr.Dataset, d: float) -> Finding:
                    stat, _combine(verdicts), rule, "; ".join(parts), parts)
 
 
+def flows_at_f0(flow: xr.Dataset, D: float) -> bool:
+    """D keeps flowing at f = 0: it does not clog for good in most fills there (claim 1's rule);
+    an orifice that does has no Q(0) or fields at f = 0 to compare with."""
+    if 0.0 not in flow.f.values or D not in flow.D.values:
+        return False
+    frac = float(flow.clogged_fraction.sel(D=D, f=0.0))
+    return bool(np.isfinite(frac) and frac <= CLOG_MAJORITY)
+
+
 def _f_low(freqs) -> float | None:
     inner = [f for f in freqs if 0.0 < f < 1.0]
     return min(inner) if inner else None
@@ -205,11 +214,9 @@ def _minimum_rule(name: str, depth: float) -> str:
 
 
 def claim3(flow: xr.Dataset, d: float) -> Finding:
-    rule = (f"per D > {SMALL_ORIFICE} d that flows at f = 0 (those clogged for good there have no "
-            "Q(0): claim 1), " + _minimum_rule("Q", DIP_DEPTH))
-    flows_at_0 = (lambda D: 0.0 in flow.f.values
-                  and np.isfinite(flow.Q_run.sel(D=D, f=0.0).values).any())
-    large = [D for D in flow.D.values if D / d > SMALL_ORIFICE and flows_at_0(D)]
+    rule = (f"per D > {SMALL_ORIFICE} d that keeps flowing at f = 0 (one that clogs for good in "
+            "most fills there has no Q(0): claim 1), " + _minimum_rule("Q", DIP_DEPTH))
+    large = [D for D in flow.D.values if D / d > SMALL_ORIFICE and flows_at_f0(flow, D)]
     verdicts, parts, stats = [], [], []
     for D in large:
         v, c1, text = _minimum(flow, "Q_run", D, list(flow.f.values), DIP_DEPTH, "Q")
@@ -279,7 +286,7 @@ def claim5(fits: xr.Dataset, reps: int, d: float) -> Finding:
     return Finding(5, "slope of Dmin(f) (m/Hz)", s, v, rule, detail)
 
 
-def claim6(cg: xr.Dataset | None, d: float) -> Finding:
+def claim6(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
     rule = ("per snapshot orifice with D > 3.3 d: <P_z> over r < D/2 at z = 0 non-monotonic (a "
             "minimum at an intermediate f resolved against both ends, paired by fill) and driven "
             "by phi: |phi(f*) / phi(1 Hz) - 1| - |V_z(f*) / V_z(1 Hz) - 1| > 0 resolved; "
@@ -291,7 +298,8 @@ def claim6(cg: xr.Dataset | None, d: float) -> Finding:
     freqs = list(cg.f.values)
     inner = [f for f in freqs if 0.0 < f < 1.0]
     for D in cg.D.values:
-        if D / d <= SMALL_ORIFICE or not inner or 0.0 not in freqs or 1.0 not in freqs:
+        if D / d <= SMALL_ORIFICE or not inner or 0.0 not in freqs or 1.0 not in freqs \
+                or not flows_at_f0(flow, D):
             continue
         var = "orifice_momentum_z_mean_run"
         # P_z < 0 (downwards): the minimum of the flux is the maximum of P_z
@@ -329,15 +337,16 @@ def claim6(cg: xr.Dataset | None, d: float) -> Finding:
                    parts)
 
 
-def claim7(cg: xr.Dataset | None, d: float) -> Finding:
-    rule = (f"small D/d < {PK_SMALL}: every step up in f raises <p_k>, resolved (paired); large "
+def claim7(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
+    rule = (f"small D/d < {PK_SMALL}: every step up in f raises <p_k>, resolved (paired; from "
+            "f = 0 only where D keeps flowing there); large "
             f"D/d >= {PK_LARGE}: " + _minimum_rule("p_k", DIP_DEPTH) + "; contradicted if a step "
             "lowers <p_k> at a small D, resolved, or by the minimum rule at a large D")
     if cg is None:
         return Finding(7, "<p_k> contrasts", NAN_ESTIMATE, UNRESOLVED, rule, "no snapshot runs")
-    freqs = sorted(cg.f.values)
     verdicts, parts, stats = [], [], []
     for D in cg.D.values:
+        freqs = sorted(f for f in cg.f.values if f > 0.0 or flows_at_f0(flow, D))
         if D / d < PK_SMALL:
             steps = [_contrast(cg, "kinetic_pressure_run", D, a, b) for a, b in
                      zip(freqs[:-1], freqs[1:])]
@@ -354,7 +363,7 @@ def claim7(cg: xr.Dataset | None, d: float) -> Finding:
             stats.extend(steps)
             parts.append(f"D = {D / d:.2f} d (small): p_k(f_i) / p_k(f_i+1) - 1 = "
                          + ", ".join(_fmt(s) for s in steps) + f" -> {v}")
-        elif D / d >= PK_LARGE:
+        elif D / d >= PK_LARGE and flows_at_f0(flow, D):
             v, c1, text = _minimum(cg, "kinetic_pressure_run", D, freqs, DIP_DEPTH, "p_k")
             verdicts.append(v)
             stats.append(c1)
@@ -364,15 +373,16 @@ def claim7(cg: xr.Dataset | None, d: float) -> Finding:
                    "; ".join(parts) or "no snapshot orifices", parts)
 
 
-def claim8(cg: xr.Dataset | None, d: float) -> Finding:
+def claim8(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
     rule = ("mass-flow index (downward speed near the wall over that on the axis, "
-            "silostudy.reduce.cgfields): I(f_max) - I(0) paired by fill; reproduced if > 0 "
-            "resolved at every snapshot orifice, contradicted if < 0 resolved at one")
+            "silostudy.reduce.cgfields): I(f_max) - I(0) paired by fill at every snapshot orifice "
+            "that keeps flowing at f = 0; reproduced if > 0 resolved at each, contradicted if < 0 "
+            "resolved at one")
     if cg is None or 0.0 not in cg.f.values:
         return Finding(8, "I(f_max) - I(0)", NAN_ESTIMATE, UNRESOLVED, rule, "no f = 0 snapshots")
     f_max = float(max(cg.f.values))
     verdicts, parts, stats = [], [], []
-    for D in cg.D.values:
+    for D in [D for D in cg.D.values if flows_at_f0(flow, D)]:
         c = _contrast(cg, "mass_flow_index_run", D, f_max, 0.0, kind="difference")
         why = _decided(c)
         v = UNRESOLVED if why else REPRODUCED if c.low > 0 else CONTRADICTED if c.high < 0 \
@@ -400,7 +410,7 @@ def findings_table(flow: xr.Dataset, fits: xr.Dataset, cg: xr.Dataset | None = N
         [cg is not None and cg.attrs.get("regime_accuracy") == BEYOND] * 3
     reps = int(np.isfinite(flow.Q_run).any(dim=("D", "f")).sum())
     rows = [claim1(flow, d), claim2(flow, d), claim3(flow, d), claim4(fits, reps),
-            claim5(fits, reps, d), claim6(cg, d), claim7(cg, d), claim8(cg, d)]
+            claim5(fits, reps, d), claim6(cg, flow, d), claim7(cg, flow, d), claim8(cg, flow, d)]
     ds = xr.Dataset(
         {"claim_text": ("claim", [CLAIMS[r.claim] for r in rows]),
          "statistic": ("claim", [r.statistic for r in rows]),

@@ -42,7 +42,6 @@ properties:
     properties:
       radius: {type: number, exclusiveMinimum: 0, description: "Rc in m, > 0"}
       height: {type: number, exclusiveMinimum: 0, description: "h in m, > 0"}
-      rim_sides: {type: integer, minimum: 3, description: ">= 3: the orifice a regular polygon of this many sides inscribed in the circle of diameter D, as a mesh makes it (default: the exact circle)"}
   time_step: {type: number, exclusiveMinimum: 0, description: "s, > 0 and below the measured stability limit for the restitution (silostudy check prints it)"}
   neighbour_skin: {type: number, exclusiveMinimum: 0, description: "m, > 0 (default d / 10: see README, Speed)"}
   threads: {type: integer, minimum: 1, description: "Numba threads per simulation job, >= 1"}
@@ -67,6 +66,16 @@ properties:
       record_interval: {type: number, exclusiveMinimum: 0, description: "s between M(t) records, > 0 (default 1e-3)"}
       sink_depth: {type: number, exclusiveMinimum: 0, description: "m below the orifice where grains are removed, > 0 (default 3 d)"}
       clog_time: {type: number, exclusiveMinimum: 0, description: "s without a grain leaving that counts as a clog, > 0"}
+      rim_sides: {type: integer, minimum: 3, description: ">= 3: the orifice a regular polygon of this many sides inscribed in the circle of diameter D, as a mesh makes it (default: the exact circle)"}
+      conventions:
+        type: object
+        additionalProperties: false
+        description: "model conventions of the discharge only (the fill keeps the material's): for the cross-check's sensitivity study"
+        properties:
+          normal_force: {enum: [clipped, attractive]}
+          spring_rotation: {enum: [rescale, project]}
+          damping: {enum: [calibrated, textbook]}
+          wall_lever: {enum: [surface, radius]}
       stand_in:
         type: object
         additionalProperties: false

@@ -44,10 +44,20 @@ class Study:
     stand_in: dict | None = None
     #: the config file the study was read from (its SHA-256 goes into every output)
     source: str | None = None
-    #: the orifice as a regular polygon of this many sides (silo.rim_sides), or the circle
+    #: the orifice as a regular polygon of this many sides (discharge.rim_sides), or the circle
     rim_sides: int | None = None
     #: how the fill starts: "lattice" (settles in place) or "rain" (fill.protocol)
     fill_protocol: str = "lattice"
+    #: model conventions of the discharge only (discharge.conventions), over the material's
+    discharge_conventions: dict | None = None
+
+    def discharge_material(self) -> Material:
+        """The material of the discharge: the study's, with discharge.conventions applied."""
+        if not self.discharge_conventions:
+            return self.material
+        import dataclasses
+        conv = dataclasses.replace(self.material.conventions, **self.discharge_conventions)
+        return dataclasses.replace(self.material, conventions=conv)
 
     @property
     def radius(self) -> float:
@@ -130,7 +140,8 @@ def study_from_dict(doc: dict) -> Study:
         sink_depth=float(dis.get("sink_depth", 3 * d)),
         clog_time=float(dis.get("clog_time", 0.5)),
         snapshots=dict(dis.get("snapshots", {})), stand_in=dis.get("stand_in"),
-        rim_sides=doc["silo"].get("rim_sides"), fill_protocol=fill.get("protocol", "lattice"))
+        rim_sides=dis.get("rim_sides"), fill_protocol=fill.get("protocol", "lattice"),
+        discharge_conventions=dis.get("conventions"))
     fastest = max(float(f) for f in sweep["frequencies"]) if sweep["frequencies"] else 0.0
     omega = 2.0 * math.pi * fastest
     check_time_step(study.time_step, study.collision_time(omega), material.restitution,

@@ -69,10 +69,11 @@ def _set_threads(study: Study) -> None:
 
 
 def silo_engine(study: Study, pos, vel=None, omega=None, walls=None, sink_z=None,
-                contact_output=False) -> Engine:
-    """The engine of a study's silo (fill or discharge): the study's material, grains, time step
-    and skin, gravity along -z, the closed silo unless `walls` are given; no energy books."""
-    m = study.material
+                contact_output=False, material=None) -> Engine:
+    """The engine of a study's silo (fill or discharge): the study's material (or `material`),
+    grains, time step and skin, gravity along -z, the closed silo unless `walls` are given; no
+    energy books."""
+    m = material or study.material
     contact = Contact.of(m)
     return Engine(pos, study.radius, m.density, contact, walls or silo_walls(study.silo_radius),
                   study.time_step, (0.0, 0.0, -G), vel, omega, skin=study.skin, sink_z=sink_z,
@@ -210,7 +211,8 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
                      filled.angular_velocity.values,
                      silo_walls(study.silo_radius, diameter, omega, study.rim_sides),
                      sink_z=-study.sink_depth,
-                     contact_output=want_snapshots and bool(snaps.get("contacts", False)))
+                     contact_output=want_snapshots and bool(snaps.get("contacts", False)),
+                     material=study.discharge_material())
     recorder = DischargeRecorder(engine.by_id("mass", 0.0), study.clog_time)
     tag = f"{study.discharge_hash()}-D{diameter!r}-f{frequency!r}-{filled.attrs.get('seed')}"
     ckpt = Checkpointer(out / "checkpoint.npz", checkpoint_every or study.checkpoint_interval, tag)

@@ -68,3 +68,27 @@ class DischargeRecorder:
         self.clog_end = s["rec_clog_end"].tolist()
         self.last_exit, count = s["rec_scalars"]
         self.count = int(count)
+
+
+def clogs_from_counts(t: np.ndarray, left: np.ndarray, clog_time: float, end_index: int,
+                      stop_at_clog: bool):
+    """The recorder's clogs from a record of how many grains have left by each time (for records
+    made elsewhere: the synthetic stand-in, LIGGGHTS): a clog starts at the last exit once no
+    grain has left for `clog_time`, ends at the next exit (NaN: it held). With `stop_at_clog`
+    (f = 0) the first clog ends the record. Returns (starts, ends, end_index, clogged)."""
+    exits = t[1:][np.diff(left) > 0]
+    marks = np.concatenate([[0.0], exits])
+    gap_after = np.diff(np.concatenate([marks, [t[end_index]]]))
+    held = np.nonzero(gap_after >= clog_time - 1e-12)[0]
+    starts = marks[held]
+    ends = np.concatenate([marks, [np.nan]])[held + 1]
+    clogged = False
+    if stop_at_clog and len(held):
+        k = int(np.searchsorted(t, starts[0] + clog_time - 1e-12))
+        if k <= end_index:       # the recorder sees it at the record k (the last one, too)
+            end_index, clogged = k, True
+            starts, ends = starts[:1], np.array([np.nan])
+    keep = starts < t[end_index]
+    starts, ends = starts[keep], ends[keep]
+    ends = np.where(ends > t[end_index], np.nan, ends)
+    return starts, ends, end_index, clogged

@@ -1,0 +1,31 @@
+# Cross-code validation against LIGGGHTS 3.8 (Debian's liggghts): `snakemake -j2 crosscheck
+# --configfile config/crosscheck.yaml` -> results/crosscheck/crosscheck.{nc,html,png},
+# sensitivity.{nc,html}. The scene of the independent LIGGGHTS ensemble the issue cites: 4000
+# grains, Rc = 4.75 cm, Y = 5e7 Pa, e = 0.9, mu = 0.5, dt = 1e-5 s, 4 s discharges, three fills.
+# Every (D, f, fill) is discharged by both codes from the same silostudy fill; LIGGGHTS gets the
+# bottom as an STL mesh whose orifice is a 64-gon inscribed in the circle, rotating with
+# fix move/mesh (silostudy.liggghts).
+study: crosscheck
+base:
+  study: crosscheck
+  material: {youngs_modulus: 5.0e+7, poisson_ratio: 0.3, restitution: 0.9, friction: 0.5, density: 2655.0}
+  grains: {diameter: 5.8e-3, count: 4000}
+  silo: {radius: 0.0475, height: 0.4}
+  time_step: 1.0e-5
+  fill: {seeds: [1, 2, 3], min_time: 0.2, max_time: 3.0}
+  discharge: {duration: 4.0, stop_fraction: 1.0, record_interval: 1.0e-3, clog_time: 0.5}
+  flowrate: {skip: 0.2, max_fraction: 0.7}
+cases:
+  diameters: [0.020, 0.030]        # m: 3.45 d and 5.2 d
+  frequencies: [0.0, 0.3, 1.0]     # Hz
+liggghts: {executable: liggghts}
+# silostudy with one convention switched at a time, on the case that differs, paired by fill
+sensitivity:
+  case: [0.020, 0.3]
+  variants:
+    rim_64gon: {discharge: {rim_sides: 64}}                                  # the mesh's orifice
+    attractive_normal: {discharge: {conventions: {normal_force: attractive}}}  # LIGGGHTS' default
+    projected_spring: {discharge: {conventions: {spring_rotation: project}}}   # LIGGGHTS
+    textbook_damping: {discharge: {conventions: {damping: textbook}}}          # LIGGGHTS
+    wall_lever_radius: {discharge: {conventions: {wall_lever: radius}}}
+    rain_fill: {fill: {protocol: rain}}                                       # fills remade

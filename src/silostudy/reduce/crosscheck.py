@@ -1,0 +1,94 @@
+"""The cross-check against LIGGGHTS: Q per code with intervals between fills, their ratio paired
+by fill, and the sensitivity of Q to each model convention (paired differences).
+
+Every (D, f, fill) is discharged by both codes from the same fill; per code, Q(D, f) is the mean
+over fills of each run's rate over its flowing part (silostudy.reduce.flowrate.run_flow_rate,
+the same rule for both), with the t interval between fills; the ratio silostudy / LIGGGHTS is
+taken per fill, then averaged with its t interval. The sensitivity variants are silostudy runs of
+one case with one convention switched, paired by fill with the baseline runs of that case.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .flowrate import run_flow_rate
+from .intervals import FlowingRule, paired_contrast, replicate_interval
+
+CODES = ("silostudy", "liggghts")
+
+
+def _key(run: xr.Dataset) -> tuple[float, float, int]:
+    return (float(run.attrs["orifice_diameter"]), float(run.attrs["rotation_frequency"]),
+            int(run.attrs.get("seed", -1)))
+
+
+def per_run_rates(runs: list[xr.Dataset], rule: FlowingRule) -> dict[tuple, float]:
+    return {_key(r): run_flow_rate(r, rule)[0].value for r in runs}
+
+
+def crosscheck_table(silostudy_runs: list[xr.Dataset], liggghts_runs: list[xr.Dataset],
+                     rule: FlowingRule) -> xr.Dataset:
+    """crosscheck.nc: dims (D, f, code) and (D, f) for the ratio; per-fill rates kept."""
+    rates = {"silostudy": per_run_rates(silostudy_runs, rule),
+             "liggghts": per_run_rates(liggghts_runs, rule)}
+    keys = sorted(set(rates["silostudy"]) | set(rates["liggghts"]))
+    diameters = sorted({k[0] for k in keys})
+    freqs = sorted({k[1] for k in keys})
+    seeds = sorted({k[2] for k in keys})
+    q_run = np.full((len(diameters), len(freqs), len(CODES), len(seeds)), np.nan)
+    for c, code in enumerate(CODES):
+        for (D, f, s), q in rates[code].items():
+            q_run[diameters.index(D), freqs.index(f), c, seeds.index(s)] = q
+    shape = (len(diameters), len(freqs))
+    q, q_ci = np.full(shape + (2,), np.nan), np.full(shape + (2,), np.nan)
+    ratio, ratio_ci, n_pairs = (np.full(shape, np.nan) for _ in range(3))
+    for i in range(len(diameters)):
+        for j in range(len(freqs)):
+            for c in range(2):
+                est = replicate_interval(q_run[i, j, c])
+                q[i, j, c], q_ci[i, j, c] = est.value, est.half_width
+            est = paired_contrast(q_run[i, j, 0], q_run[i, j, 1])
+            ratio[i, j], ratio_ci[i, j], n_pairs[i, j] = est.value, est.half_width, est.n
+    dims, dims_c = ("D", "f"), ("D", "f", "code")
+    return xr.Dataset(
+        {"Q": (dims_c, q, {"units": "kg s-1", "long_name": "flow rate, mean over fills"}),
+         "Q_ci95": (dims_c, q_ci, {"units": "kg s-1", "long_name": "95% half-width between fills"}),
+         "ratio": (dims, ratio, {"units": "1", "long_name": "Q(silostudy) / Q(LIGGGHTS) - 1, "
+                                                          "paired by fill"}),
+         "ratio_ci95": (dims, ratio_ci, {"units": "1", "long_name": "95% half-width"}),
+         "n_pairs": (dims, n_pairs, {"units": "1", "long_name": "fills run by both codes"}),
+         "Q_run": (dims_c + ("replicate",), q_run,
+                   {"units": "kg s-1", "long_name": "flow rate of each run"})},
+        coords={"D": ("D", np.array(diameters), {"units": "m", "long_name": "orifice diameter"}),
+                "f": ("f", np.array(freqs), {"units": "Hz", "long_name": "rotation frequency"}),
+                "code": ("code", list(CODES), {"long_name": "DEM code"}),
+                "replicate": ("replicate", np.array(seeds), {"units": "1",
+                                                            "long_name": "fill seed"})},
+        attrs={"method": "per-run rate over the flowing part (the same rule for both codes); "
+                         "mean over fills with a t interval; the ratio paired by fill"})
+
+
+def sensitivity_table(baseline: list[xr.Dataset], variants: dict[str, list[xr.Dataset]],
+                      rule: FlowingRule) -> xr.Dataset:
+    """sensitivity.nc: per convention variant, Q(variant) / Q(baseline) - 1 paired by fill."""
+    base = per_run_rates(baseline, rule)
+    names = list(variants)
+    eff, ci, n, q = (np.full(len(names), np.nan) for _ in range(4))
+    for k, name in enumerate(names):
+        rates = per_run_rates(variants[name], rule)
+        common = sorted(set(rates) & set(base))
+        est = paired_contrast([rates[c] for c in common], [base[c] for c in common])
+        eff[k], ci[k], n[k] = est.value, est.half_width, est.n
+        q[k] = float(np.nanmean([rates[c] for c in common])) if common else np.nan
+    resolved = np.isfinite(ci) & ((eff - ci > 0) | (eff + ci < 0))
+    return xr.Dataset(
+        {"effect": ("variant", eff, {"units": "1", "long_name": "Q(variant) / Q(baseline) - 1, "
+                                                               "paired by fill"}),
+         "effect_ci95": ("variant", ci, {"units": "1", "long_name": "95% half-width"}),
+         "n_pairs": ("variant", n, {"units": "1", "long_name": "fills"}),
+         "Q": ("variant", q, {"units": "kg s-1", "long_name": "flow rate of the variant"}),
+         "resolved": ("variant", resolved.astype(np.int8),
+                      {"units": "1", "long_name": "1: the interval excludes 0"})},
+        coords={"variant": ("variant", names, {"long_name": "convention switched"})},
+        attrs={"baseline_flow_rate": float(np.nanmean(list(base.values()))) if base else np.nan})

@@ -1,0 +1,83 @@
+"""The cross-check against LIGGGHTS: its input files, the record it reads back, and a smoke
+version of `snakemake crosscheck` that runs both codes (Debian's liggghts, installed by
+tests/system_packages.sh)."""
+import subprocess
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from silostudy.liggghts import input_script, record_of, write_bottom_stl
+from silostudy.silo.config import study_from_dict
+from workflowcopy import SNAKEMAKE, require_system, workdir
+
+SMOKE = {
+    "study": "crosscheck_smoke",
+    "base": {"study": "crosscheck_smoke",
+             "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3, "restitution": 0.9,
+                          "friction": 0.5, "density": 2655.0},
+             "grains": {"diameter": 5.8e-3, "count": 200}, "silo": {"radius": 0.02, "height": 0.15},
+             "time_step": 3e-5, "fill": {"seeds": [1, 2], "min_time": 0.05, "max_time": 2.0},
+             "discharge": {"duration": 0.4, "stop_fraction": 1.0, "clog_time": 0.2},
+             "flowrate": {"skip": 0.05, "max_fraction": 0.9}},
+    "cases": {"diameters": [0.024], "frequencies": [0.0, 1.0]},
+    "liggghts": {"executable": "liggghts"},
+    "sensitivity": {"case": [0.024, 1.0],
+                    "variants": {"rim_64gon": {"discharge": {"rim_sides": 64}},
+                                 "attractive_normal": {"discharge": {
+                                     "conventions": {"normal_force": "attractive"}}}}},
+}
+
+
+def test_the_stl_bottom_is_the_64_gon_annulus_facing_up(tmp_path):
+    write_bottom_stl(tmp_path / "b.stl", 0.0475, 0.02)
+    text = (tmp_path / "b.stl").read_text()
+    assert text.count("facet normal 0 0 1") == 128
+    v = np.array([[float(x) for x in line.split()[1:]] for line in text.splitlines()
+                  if line.strip().startswith("vertex")])
+    rho = np.hypot(v[:, 0], v[:, 1])
+    assert rho.min() == pytest.approx(0.01) and np.all(v[:, 2] == 0.0)
+    for tri in v.reshape(-1, 3, 3):
+        assert np.cross(tri[1] - tri[0], tri[2] - tri[0])[2] > 0
+
+
+def test_the_input_turns_the_mesh_counts_grains_below_z0_and_deletes_at_the_sink():
+    s = study_from_dict(dict(SMOKE["base"]))
+    text = input_script(s, 0.5, 100, 33)
+    assert "rotate origin 0. 0. 0. axis 0. 0. 1. period 2" in text
+    assert "count(all,above)" in text and "lost ignore" in text
+    assert "model hertz tangential history" in text and "timestep        3e-05" in text
+    assert "move/mesh" not in input_script(s, 0.0, 100, 33)
+
+
+def test_the_record_is_read_back_with_clogs_as_the_recorder_finds_them(tmp_path):
+    s = study_from_dict(dict(SMOKE["base"]))
+    t = np.arange(1, 401) * 1e-3
+    above = 200 - np.minimum(np.floor(t / 0.004), 50).astype(int)   # 50 grains by 0.2 s, then none
+    np.savetxt(tmp_path / "mt.txt", np.c_[t, above])
+    rec = record_of(tmp_path / "mt.txt", s, 200, 0.024, 0.0, 1)
+    assert rec.attrs["status"] == "clogged"
+    assert float(rec.discharged_mass[-1]) == pytest.approx(50 * s.grain_mass)
+    assert rec.clog_start.values[0] == pytest.approx(0.2, abs=2e-3)
+
+
+@pytest.mark.slow
+def test_smoke_crosscheck_runs_both_codes(tmp_path):
+    require_system(["liggghts"])
+    wd = workdir(tmp_path)
+    (wd / "config/cc.yaml").write_text(yaml.safe_dump(SMOKE))
+    res = subprocess.run(SNAKEMAKE + ["-j2", "crosscheck", "--configfile", "config/cc.yaml"],
+                         cwd=wd, capture_output=True, text=True, timeout=1200)
+    assert res.returncode == 0, res.stderr[-3000:]
+    out = wd / "results/crosscheck_smoke"
+    table = xr.load_dataset(out / "crosscheck.nc")
+    q = table.Q.sel(D=0.024, f=1.0)
+    assert np.all(q.values > 0)
+    # the same scene in both codes: their flow rates agree to a factor of two even here
+    assert 0.5 < float(q.sel(code="silostudy") / q.sel(code="liggghts")) < 2.0
+    assert int(table.n_pairs.sel(D=0.024, f=1.0)) == 2
+    sens = xr.load_dataset(out / "sensitivity.nc")
+    assert sorted(sens.variant.values) == ["attractive_normal", "rim_64gon"]
+    assert np.all(np.isfinite(sens.effect.values))
+    assert (out / "crosscheck.png").stat().st_size > 10000

@@ -1,0 +1,124 @@
+# Cross-code validation against LIGGGHTS (config/crosscheck.yaml): every (D, f, fill) in both
+# codes from the same silostudy fill; the sensitivity of silostudy's Q to each convention that
+# differs between the codes (silostudy.reduce.crosscheck, silostudy.liggghts).
+
+
+rule crosscheck:
+    input:
+        f"{CROOT}/crosscheck.nc",
+        f"{CROOT}/crosscheck.html",
+        f"{CROOT}/sensitivity.nc",
+        f"{CROOT}/sensitivity.html",
+        f"{CROOT}/crosscheck.png",
+
+
+rule cc_config:
+    output:
+        f"{CROOT}/configs/{{name}}.yaml",
+    params:
+        doc=lambda wc: VARIANTS[wc.name],
+    log:
+        f"{CROOT}/logs/config-{{name}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/write_yaml.py"
+
+
+rule cc_fill:
+    input:
+        lambda wc: f"{CROOT}/configs/{next(n for n, h in FILL_OF.items() if h == wc.physics)}.yaml",
+    output:
+        f"{CROOT}/fills/{{physics}}/seed{{seed}}.nc",
+    params:
+        cli=SILOSTUDY,
+    log:
+        f"{CROOT}/logs/fill-{{physics}}-seed{{seed}}.log",
+    benchmark:
+        f"{CROOT}/benchmarks/fill-{{physics}}-seed{{seed}}.tsv"
+    conda:
+        ENV
+    shell:
+        "{params.cli} fill {input} --seed {wildcards.seed} --out {output} 2> {log}"
+
+
+rule cc_silostudy:
+    input:
+        config=f"{CROOT}/configs/{{name}}.yaml",
+        fill=lambda wc: f"{CROOT}/fills/{FILL_OF[wc.name]}/seed{wc.seed}.nc",
+    output:
+        f"{CROOT}/silostudy/{{name}}/D{{D}}mm_f{{f}}Hz/seed{{seed}}/discharge.nc",
+    params:
+        cli=SILOSTUDY,
+        diameter=lambda wc: float(wc.D) / 1000.0,
+        out=lambda wc, output: os.path.dirname(output[0]),
+    log:
+        f"{CROOT}/logs/silostudy-{{name}}-D{{D}}mm_f{{f}}Hz-seed{{seed}}.log",
+    benchmark:
+        f"{CROOT}/benchmarks/silostudy-{{name}}-D{{D}}mm_f{{f}}Hz-seed{{seed}}.tsv"
+    conda:
+        ENV
+    shell:
+        "{params.cli} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
+        "--frequency {wildcards.f} --snapshots off --out {params.out} 2> {log}"
+
+
+rule cc_liggghts:
+    """The same discharge in LIGGGHTS, from the same fill (silostudy.liggghts)."""
+    input:
+        config=f"{CROOT}/configs/baseline.yaml",
+        fill=lambda wc: f"{CROOT}/fills/{FILL_OF['baseline']}/seed{wc.seed}.nc",
+    output:
+        f"{CROOT}/liggghts/D{{D}}mm_f{{f}}Hz/seed{{seed}}/discharge.nc",
+    params:
+        diameter=lambda wc: float(wc.D) / 1000.0,
+        frequency=lambda wc: float(wc.f),
+        executable=config["liggghts"].get("executable", "liggghts"),
+        provenance={"study": config["study"]},
+    log:
+        f"{CROOT}/logs/liggghts-D{{D}}mm_f{{f}}Hz-seed{{seed}}.log",
+    benchmark:
+        f"{CROOT}/benchmarks/liggghts-D{{D}}mm_f{{f}}Hz-seed{{seed}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/liggghts_discharge.py"
+
+
+rule cc_tables:
+    input:
+        baseline=BASELINE_RUNS,
+        liggghts=LIGGGHTS_RUNS,
+        variants=[p for runs in VARIANT_RUNS.values() for p in runs],
+    output:
+        table=f"{CROOT}/crosscheck.nc",
+        sensitivity=f"{CROOT}/sensitivity.nc",
+        figure=report(f"{CROOT}/crosscheck.png", caption="../report/crosscheck.rst",
+                      category="Validation"),
+    params:
+        variants=list(VARIANT_RUNS),
+        per_variant=len(CSEEDS),
+        sensitivity_case=SENS_CASE,
+        flowrate=CBASE.get("flowrate", {}),
+        provenance={"study": config["study"]},
+    log:
+        f"{CROOT}/logs/cc_tables.log",
+    conda:
+        ENV
+    script:
+        "../scripts/crosscheck_tables.py"
+
+
+rule cc_html:
+    input:
+        f"{CROOT}/{{name}}.nc",
+    output:
+        report(f"{CROOT}/{{name}}.html", caption="../report/table.rst", category="Validation"),
+    wildcard_constraints:
+        name="crosscheck|sensitivity",
+    log:
+        f"{CROOT}/logs/html-{{name}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/table_html.py"

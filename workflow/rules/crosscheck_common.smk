@@ -1,0 +1,55 @@
+# Shared names of the cross-check (workflow/rules/crosscheck.smk): the baseline study, the
+# sensitivity variants (one convention switched each), the cases, the paths of a run.
+import copy
+import os
+
+from silostudy.silo.config import study_from_dict
+from silostudy.validate import ConfigError
+
+CROOT = f"results/{config['study']}"
+CBASE = config["base"]
+CSEEDS = CBASE["fill"]["seeds"]
+CASES_D = [float(D) for D in config["cases"]["diameters"]]
+CASES_F = [float(f) for f in config["cases"]["frequencies"]]
+SENS = config.get("sensitivity", {"case": [CASES_D[0], CASES_F[0]], "variants": {}})
+
+
+def merged(base, overrides):
+    """A deep copy of `base` with the nested mappings of `overrides` merged in."""
+    out = copy.deepcopy(base)
+    for k, v in overrides.items():
+        out[k] = merged(out.get(k, {}), v) if isinstance(v, dict) else v
+    return out
+
+
+try:
+    VARIANTS = {"baseline": CBASE}
+    VARIANTS.update({name: merged(CBASE, over) for name, over in SENS["variants"].items()})
+    CSTUDIES = {name: study_from_dict(dict(doc)) for name, doc in VARIANTS.items()}
+except ConfigError as exc:
+    raise WorkflowError(f"invalid cross-check config: {exc}")
+# fills are keyed by the physics they depend on: variants that change the discharge only share
+# the baseline's fills (the same fill in every code and variant, paired by seed)
+FILL_OF = {name: s.physics_hash() for name, s in CSTUDIES.items()}
+
+
+def label(D, f):
+    return f"D{D * 1e3:g}mm_f{f:g}Hz"
+
+
+CASES = [label(D, f) for D in CASES_D for f in CASES_F]
+SENS_CASE = label(*map(float, SENS["case"]))
+
+
+def silostudy_run(name, case, seed):
+    return f"{CROOT}/silostudy/{name}/{case}/seed{seed}/discharge.nc"
+
+
+def liggghts_run(case, seed):
+    return f"{CROOT}/liggghts/{case}/seed{seed}/discharge.nc"
+
+
+BASELINE_RUNS = [silostudy_run("baseline", c, s) for c in CASES for s in CSEEDS]
+LIGGGHTS_RUNS = [liggghts_run(c, s) for c in CASES for s in CSEEDS]
+VARIANT_RUNS = {name: [silostudy_run(name, SENS_CASE, s) for s in CSEEDS]
+                for name in VARIANTS if name != "baseline"}

@@ -1,0 +1,28 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: silostudy cross-check config (config/crosscheck.yaml)
+type: object
+additionalProperties: false
+required: [study, base, cases, liggghts]
+properties:
+  study: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
+  base: {type: object, description: "a complete study config (validated by the study schema)"}
+  cases:
+    type: object
+    additionalProperties: false
+    required: [diameters, frequencies]
+    properties:
+      diameters: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      frequencies: {type: array, items: {type: number, minimum: 0}, minItems: 1}
+  liggghts:
+    type: object
+    additionalProperties: false
+    properties:
+      executable: {type: string, description: "the LIGGGHTS binary (Debian: liggghts)"}
+  sensitivity:
+    type: object
+    additionalProperties: false
+    required: [case, variants]
+    properties:
+      case: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
+      variants: {type: object, additionalProperties: {type: object},
+                 description: "name -> overrides merged into base (a study config each)"}

@@ -1,0 +1,30 @@
+"""Rule cc_tables: both codes' records and the variants' -> crosscheck.nc, sensitivity.nc and the
+figure."""
+import sys
+
+import xarray as xr
+
+from silostudy.io import write_netcdf
+from silostudy.plots.crosscheck import crosscheck_figure
+from silostudy.provenance import for_rule
+from silostudy.reduce.crosscheck import crosscheck_table, sensitivity_table
+from silostudy.reduce.intervals import FlowingRule
+
+sys.stderr = open(snakemake.log[0], "w")
+p = snakemake.params
+i = snakemake.input
+rule = FlowingRule.of(p.flowrate)
+baseline = [xr.load_dataset(f) for f in i.baseline]
+table = crosscheck_table(baseline, [xr.load_dataset(f) for f in i.liggghts], rule)
+runs = [xr.load_dataset(f) for f in i.variants]
+variants = {name: runs[k * p.per_variant:(k + 1) * p.per_variant]
+            for k, name in enumerate(p.variants)}
+case = [r for r in baseline if f"D{r.attrs['orifice_diameter'] * 1e3:g}mm_f"
+        f"{r.attrs['rotation_frequency']:g}Hz" == p.sensitivity_case]
+sens = sensitivity_table(case, variants, rule)
+sens.attrs["case"] = p.sensitivity_case
+prov = for_rule(snakemake)
+write_netcdf(table, snakemake.output.table, provenance=prov)
+write_netcdf(sens, snakemake.output.sensitivity, provenance=prov)
+crosscheck_figure(table, sens, snakemake.output.figure)
+print(table, sens, file=sys.stderr)
