@@ -6,17 +6,20 @@
 # sampling, so the study spends its time on fills: a replicate is its own fill and every f of a
 # replicate starts from that fill (contrasts are paired by fill).
 #
-# Sizes: three below 4.8 d (claim 1), two of them below 3.3 d (claim 2), two above 4.8 d (claims
-# 1 and 3); the five give the Eq. (1) fits at f > 0 (claims 4 and 5), whose Dmin rests on the
-# smallest sizes (with only 2.5 d and 2.9 d below 4.8 d, synthetic studies of a known Dmin(f)
-# left its slope unresolved with 8 fills; with 2.07 d it resolves). f = 0, 0.3 (the paper's
-# intermediate f of Fig. 9) and 1 Hz (its normalisation). Snapshot runs (claims 6-8): 2.9 d and
-# 6.2 d.
+# Sizes: two below 3.3 d (claims 1 and 2: both clog at f = 0, and Q rises with f), two above
+# 4.8 d (claims 1 and 3); the four give the Eq. (1) fits at f > 0 (claims 4 and 5), whose Dmin
+# rests on the smallest sizes (with only 2.5 d and 2.9 d below 4.8 d, synthetic studies of a known
+# Dmin(f) left its slope unresolved with 8 fills; with 2.07 d it resolves). 3.45 d was dropped to
+# keep the study under an hour: no claim rests on it alone (a 5-size run gave the same verdicts).
+# f = 0, 0.3 (the paper's intermediate f of Fig. 9) and 1 Hz (its normalisation). Snapshot runs
+# (claims 6-8): 2.9 d and 6.2 d.
 #
 # Replicates: 6 fills of everything first (claim 1 needs 6: 6 of 6 clogged gives a Clopper-Pearson
-# interval [0.54, 1], above 1/2), then Stein's rule per target. The pilot of 4 fills (README,
-# "Statistics") gave, per fill, standard deviations of the paired contrast Q(0.3 Hz) / Q(1 Hz) - 1
-# of 2.6% at 6.2 d, 1.2% at 7.9 d and 7.8% at 2.9 d; the targets below then need 6-11 fills.
+# interval [0.54, 1], above 1/2), then Stein's rule per target within the budget. A 6-fill run of
+# this study gave, per fill, standard deviations of the paired contrast Q(0.3 Hz) / Q(1 Hz) - 1 of
+# 2.2% at 6.2 d, 1.8% at 7.9 d, 12% at 2.9 d and 19% at 2.07 d (of Q(0.3 Hz) / Q(0) - 1: 1.9% and
+# 1.2%); the large-D targets then need 6-9 fills, the small-D ones more than the budget holds
+# (tables/precision.html says which targets the budget cut).
 study: reproduce
 material:
   youngs_modulus: 1.0e+7     # Pa
@@ -44,13 +47,14 @@ discharge:
   clog_time: 0.5             # s
   snapshots: {interval: 0.1, start: 0.2, contacts: false}
 sweep:
-  diameters: [0.012, 0.017, 0.020, 0.036, 0.046]   # m: 2.07, 2.9, 3.45, 6.2, 7.9 d
+  diameters: [0.012, 0.017, 0.036, 0.046]   # m: 2.07, 2.9, 6.2, 7.9 d
   frequencies: [0.0, 0.3, 1.0]               # Hz
   snapshot_runs: [[0.017, 0.0], [0.017, 0.3], [0.017, 1.0], [0.036, 0.0], [0.036, 0.3], [0.036, 1.0]]
 precision:
   pilot_replicates: 6
   max_replicates: 10
-  budget_core_hours: 1.6     # the whole study: ~50 min of 2 cores for the simulations
+  budget_core_hours: 1.6     # the whole study: ~50 min of 2 cores for the simulations (measured:
+                             # the 6-fill pilot takes ~1.3 of it)
   targets:
     # claim 3: both sides of the minimum at the large orifices, half the paper's 5% dip
     - {quantity: Q_contrast, D: [0.036, 0.046], f: [0.3], f_ref: 1.0, half_width: 0.02}
