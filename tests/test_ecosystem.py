@@ -19,7 +19,8 @@ sys.path.insert(0, str(ROOT / "workflow" / "envs"))
 from from_lock import pins  # noqa: E402
 
 
-@pytest.mark.parametrize("config", ["config", "smoke", "paper", "reproduce", "tradeoff"])
+@pytest.mark.parametrize("config", ["config", "smoke", "paper", "reproduce", "tradeoff",
+                                    "crosscheck"])
 def test_snakemake_lint_is_clean(config):
     res = subprocess.run(SNAKEMAKE + ["--lint", "--configfile", f"config/{config}.yaml"],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
