@@ -54,7 +54,8 @@ else:
     # seconds-long steps run on the submitting host, not as cluster jobs
     localrules:
         all,
-        study_config,
+        fill_config,
+        discharge_config,
         plan,
         precision,
         flowrate,

@@ -17,7 +17,7 @@ def table():
          "C_stderr": (("f",), [12.0, 15.0]),
          "fit_status": (("f",), ["underdetermined", "ok"]),
          "Dmin_at_f0": ((), 0.0122, {"units": "m"}),
-         "covariance": (("f", "p", "q"), np.zeros((2, 3, 3)))},
+         "covariance": (("f", "param", "param2"), np.zeros((2, 3, 3)))},
         coords={"D": ("D", D, {"units": "m"}), "f": ("f", f, {"units": "Hz"})},
         attrs={"method": "batch means"})
 
@@ -42,7 +42,7 @@ def test_per_f_values_scalars_and_attributes():
     assert rows[1] == ["0 Hz", "1760 ± 12", "underdetermined"]
     assert "Dmin_at_f0 (m)</th><td>0.0122</td>" in html
     assert "batch means" in html
-    assert "covariance" not in html      # 3-D arrays stay in the netCDF file
+    assert "covariance" not in html      # matrices per f stay in the netCDF file
     assert "Q_ci95" not in html          # shown as the ± of Q, not as its own table
 
 
@@ -63,3 +63,15 @@ def test_contrasts_over_f_ref_become_one_grid_each():
     rows = cells(html, "Q_contrast at f_ref = 0.3 Hz")
     assert rows[2] == ["20 mm", "-0.01002 ± 0.01", "0 ± 0.01"]
     assert "Q_contrast at f_ref = 0 Hz</caption>" in html
+
+
+def test_a_3d_table_without_d_and_f_gets_one_grid_per_value_of_its_shortest_axis():
+    ds = xr.Dataset({"cheapest_rung": (("quantity", "lever", "within"),
+                                       np.array([[["a", "b"]] * 3] * 3))},
+                    coords={"quantity": ["Q", "p_k", "phi"], "lever": ["Y", "dt", "size"],
+                            "within": ("within", [0.01, 0.05], {"units": "1"})})
+    html = dataset_html(ds, "certified")
+    rows = cells(html, "cheapest_rung at within = 0.01")
+    assert rows[0] == ["quantity \\ lever", "Y", "dt", "size"]
+    assert rows[1] == ["Q", "a", "a", "a"]
+    assert cells(html, "cheapest_rung at within = 0.05")[2] == ["p_k", "b", "b", "b"]

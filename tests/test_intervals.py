@@ -65,25 +65,36 @@ def test_within_run_interval_of_one_fill_misses_a_wide_fill_spread():
     assert np.mean(hits) < 0.88
 
 
-def test_paired_contrast_covers_the_true_ratio_and_cancels_the_fill():
-    """Two settings from the same fills, true ratio 0.95, fill spread 5% (much wider than the
-    effect): the paired interval covers -5% at ~95% and is narrower than the unpaired one."""
-    hits, widths, unpaired = [], [], []
-    n = 4
-    for e in range(ENSEMBLES):
+def paired_ensembles(count, spread, n=4):
+    """`count` ensembles of n fills, each discharged at two settings (true ratio 0.95) from the
+    same fill: the paired contrast's estimate and the unpaired combined half-width, per ensemble."""
+    out = []
+    for e in range(count):
         seeds = range(e * n, e * n + n)
-        a = np.array([run_flow_rate(run(s, 2 * s, fill_spread=0.05, **LARGE), RULE)[0].value
+        a = np.array([run_flow_rate(run(s, 2 * s, fill_spread=spread, **LARGE), RULE)[0].value
                       for s in seeds])
-        b = np.array([run_flow_rate(run(s, 2 * s + 1, fill_spread=0.05,
+        b = np.array([run_flow_rate(run(s, 2 * s + 1, fill_spread=spread,
                                         **{**LARGE, "q": 0.95 * LARGE["q"]}), RULE)[0].value
                       for s in seeds])
-        c = paired_contrast(b, a)
-        hits.append(covered(c, -0.05))
-        widths.append(c.half_width)
-        unpaired.append(np.hypot(replicate_interval(a).half_width,
-                                 replicate_interval(b).half_width) / a.mean())
+        unpaired = np.hypot(replicate_interval(a).half_width,
+                            replicate_interval(b).half_width) / a.mean()
+        out.append((paired_contrast(b, a), unpaired))
+    return out
+
+
+def test_paired_contrast_covers_the_true_ratio_and_cancels_the_fill():
+    """Two settings from the same fills, true ratio 0.95, fill spread 5% (wider than the
+    effect): the paired interval covers -5% at ~95%, and the fill cancels from it: its width is
+    that of fills without any spread (within 10%), while the unpaired interval widens by the
+    spread (by 1.3x at least: within-run sd ~3.8%, fill sd 5%, sqrt(1 + (5 / 3.8)^2) = 1.65)."""
+    wide = paired_ensembles(ENSEMBLES, 0.05)
+    hits = [covered(c, -0.05) for c, _ in wide]
     assert 0.92 <= np.mean(hits) <= 0.98, np.mean(hits)
-    assert np.median(widths) < 0.5 * np.median(unpaired)
+    none = paired_ensembles(300, 0.0)
+    width = np.median([c.half_width for c, _ in wide]) / np.median([c.half_width for c, _ in none])
+    assert abs(width - 1.0) < 0.1, width
+    widening = np.median([u for _, u in wide]) / np.median([u for _, u in none])
+    assert widening > 1.3, widening
 
 
 def test_blocking_is_exact_for_white_noise_and_wider_for_correlated_series(rng):

@@ -81,18 +81,21 @@ def test_paired_errors_cancel_the_fill_and_the_certified_table_takes_the_cheapes
     assert abs(float(e.Q_error) + 0.004) < float(e.Q_error_ci95) < 0.006
     assert float(table.sel(rung="dt_fraction=0.01").Q_error.isel(case=0)) == 0.0
     cert = certified_table(table)
-    q = cert.sel(quantity="Q D30mm_f0.3Hz")
+    q = cert.sel(quantity="Q D30mm_f0.3Hz", lever="dt_fraction")
     assert str(q.cheapest_rung.sel(within=0.01).values) == "dt_fraction=0.1"
     assert str(q.cheapest_rung.sel(within=0.05).values) == "dt_fraction=0.1"
-    big = cert.sel(quantity="Q D30mm_f0.3Hz", within=0.01)
+    assert float(q.cheapest_value.sel(within=0.01)) == 0.1
+    big = q.sel(within=0.01)
     assert float(big.core_seconds) == pytest.approx(100.0)
-    assert "dt_fraction=0.1 (" in profile_table(cert)
+    assert float(q.reference_core_seconds) == pytest.approx(1000.0)
+    assert "| Q D30mm_f0.3Hz | dt_fraction | 0.1 (" in profile_table(cert)
 
 
 def test_an_error_larger_than_its_interval_is_not_certified_and_noise_is_not_resolved(rng):
     table = tradeoff_table(values_of(0.3, [0.0, 0.0, -0.08], 0.05, 3, rng), LEVERS)
     cert = certified_table(table)
-    assert str(cert.cheapest_rung.sel(quantity="Q D30mm_f0.3Hz", within=0.01).values) == "none"
+    assert str(cert.cheapest_rung.sel(quantity="Q D30mm_f0.3Hz", lever="dt_fraction",
+                                      within=0.01).values) == "none"
 
 
 def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
@@ -145,7 +148,7 @@ def test_smoke_trade_study_through_snakemake(tmp_path):
     assert np.all(np.isfinite(e.Q_error.values)) and np.all(np.isfinite(e.Q_error_ci95.values))
     assert np.isfinite(table.contrast_error.sel(rung="dt_fraction=0.2")).all()
     cert = xr.load_dataset(out / "certified.nc")
-    assert cert.cheapest_rung.dims == ("quantity", "within")
+    assert cert.cheapest_rung.dims == ("quantity", "lever", "within")
     assert (out / "profiles.md").read_text().startswith("| quantity |")
     assert (out / "tradeoff.png").stat().st_size > 10000
     assert "<table>" in (out / "certified.html").read_text()

@@ -13,7 +13,7 @@ from workflowcopy import SNAKEMAKE, workdir
 def test_smoke_study_tables_have_dims_and_units(smoke_study):
     flow = xr.open_dataset(smoke_study / "results/smoke/tables/flowrate.nc")
     assert flow.Q.dims == ("D", "f")
-    assert flow.sizes == {"D": 4, "f": 2}
+    assert flow.sizes == {"D": 4, "f": 2, "replicate": 1}   # Q_run: one fill
     assert flow.Q.attrs["units"] == "kg s-1" and flow.D.attrs["units"] == "m"
     assert flow.f.attrs["units"] == "Hz"
     # the largest orifice flows at every f, and faster than the smallest wherever that one flowed
@@ -93,6 +93,21 @@ def test_editing_the_sweep_reruns_only_new_jobs(smoke_study):
     counts = {l.split()[0]: l.split()[-1] for l in text.splitlines()
               if len(l.split()) == 2 and l.split()[-1].isdigit()}
     assert counts.get("discharge") == "4"
+
+
+def test_a_new_discharge_protocol_reruns_the_discharges_but_not_the_fill(smoke_study):
+    cfg = yaml.safe_load((smoke_study / "config/smoke.yaml").read_text())
+    cfg["discharge"]["duration"] *= 1.1
+    (smoke_study / "config/longer.yaml").write_text(yaml.safe_dump(cfg))
+    res = subprocess.run(SNAKEMAKE + ["-n", "--configfile", "config/longer.yaml", "--quiet",
+                                      "rules"], cwd=smoke_study, capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr
+    counts = {l.split()[0]: l.split()[-1] for l in (res.stdout + res.stderr).splitlines()
+              if len(l.split()) == 2 and l.split()[-1].isdigit()}
+    assert "fill" not in counts and "fill_config" not in counts
+    runs = len(cfg["sweep"]["diameters"]) * len(cfg["sweep"]["frequencies"])
+    assert int(counts.get("discharge", 0)) + int(counts.get("discharge_with_snapshots", 0)) == runs
 
 
 @pytest.mark.slow

@@ -353,10 +353,11 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
 TOLERANCES = (0.01, 0.02, 0.05)
 
 
-def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
-    """certified.nc: for each quantity (Q per case, the contrasts, <p_k> and the orifice means
-    per case) and tolerance, the cheapest rung whose whole 95% interval of error lies within
-    +-tolerance; "none" where no rung does (then the errors are not resolved that finely)."""
+#: levers whose rungs are not settings of a run (the CG width changes only the reduction)
+NOT_SETTINGS = ("cg_width",)
+
+
+def _quantity_rows(table: xr.Dataset) -> list[tuple]:
     rows = []
     for q, _ in QUANTITIES:
         for case in table.case.values:
@@ -370,50 +371,81 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
                      table["contrast_error_ci95"].sel(contrast=c).values,
                      np.nansum(table["core_seconds"].values, axis=1),
                      np.nansum(table["particle_steps"].values, axis=1)))
+    return rows
+
+
+def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
+    """certified.nc: for each quantity (Q per case, the contrasts, <p_k> and the orifice means
+    per case), each lever and each tolerance, the cheapest rung of that lever whose whole 95%
+    interval of error lies within +-tolerance of the lever's reference; "none" where no rung
+    does (then that lever's errors are not resolved that finely, or too large). A certified rung
+    is a statement about one lever with the others at the base."""
+    rows = _quantity_rows(table)
     lever = table.lever.values
+    levers = [lv for lv in dict.fromkeys(lever) if lv not in NOT_SETTINGS]
     reference = table.reference.values
     names = list(table.rung.values)
-    shape = (len(rows), len(tolerances))
+    shape = (len(rows), len(levers), len(tolerances))
     best = np.full(shape, "none", dtype=object)
+    value = np.full(shape, np.nan)
     cost_s = np.full(shape, np.nan)
     steps = np.full(shape, np.nan)
     err = np.full(shape, np.nan)
     ci = np.full(shape, np.nan)
+    ref_cost = np.full((len(rows), len(levers)), np.nan)
     for a, (_label, e, h, cost, ps) in enumerate(rows):
-        for b, tol in enumerate(tolerances):
-            ok = [k for k in range(len(names)) if not reference[k]
-                  and lever[k] not in ("cg_width",)
-                  and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
-            if not ok:
-                continue
-            k = min(ok, key=lambda k: cost[k])
-            best[a, b], cost_s[a, b], steps[a, b] = names[k], cost[k], ps[k]
-            err[a, b], ci[a, b] = e[k], h[k]
+        for m, lv in enumerate(levers):
+            refs = [k for k in range(len(names)) if lever[k] == lv and reference[k]]
+            if refs:
+                ref_cost[a, m] = cost[refs[0]]
+            for b, tol in enumerate(tolerances):
+                ok = [k for k in range(len(names)) if lever[k] == lv and not reference[k]
+                      and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
+                if not ok:
+                    continue
+                k = min(ok, key=lambda k: cost[k])
+                best[a, m, b], value[a, m, b] = names[k], float(table.value.values[k])
+                cost_s[a, m, b], steps[a, m, b] = cost[k], ps[k]
+                err[a, m, b], ci[a, m, b] = e[k], h[k]
     # (not "tolerance": that is a keyword of xarray's sel)
-    dims = ("quantity", "within")
+    dims = ("quantity", "lever", "within")
     return xr.Dataset(
-        {"cheapest_rung": (dims, best.astype(str), {"long_name": "cheapest rung whose whole 95% "
-                                                                "interval of error is within the "
-                                                                "tolerance ('none': no rung)"}),
-         "core_seconds": (dims, cost_s, {"units": "s", "long_name": "per run"}),
+        {"cheapest_rung": (dims, best.astype(str), {"long_name": "cheapest rung of the lever "
+                                                                "whose whole 95% interval of error "
+                                                                "is within the tolerance ('none': "
+                                                                "no rung)"}),
+         "cheapest_value": (dims, value, {"units": "1", "long_name": "its setting (the lever's "
+                                                                      "units)"}),
+         "core_seconds": (dims, cost_s, {"units": "s", "long_name": "cost of a run at that rung"}),
+         "reference_core_seconds": (("quantity", "lever"), ref_cost,
+                                    {"units": "s", "long_name": "cost of a run at the reference"}),
          "particle_steps": (dims, steps, {"units": "1", "long_name": "per run"}),
-         "error": (dims, err, {"units": "1"}), "error_ci95": (dims, ci, {"units": "1"})},
+         "error": (dims, err, {"units": "1", "long_name": "paired error of that rung"}),
+         "error_ci95": (dims, ci, {"units": "1", "long_name": "its 95% half-width"})},
         coords={"quantity": [r[0] for r in rows],
+                "lever": ("lever", levers, {"long_name": "lever (the others at the base)"}),
                 "within": ("within", np.array(tolerances),
                            {"units": "1", "long_name": "tolerance: the error's interval within +-"})},
         attrs={"rule": "a rung is certified at tolerance t when |error| + half-width <= t"})
 
 
 def profile_table(certified: xr.Dataset) -> str:
-    """The README's 'which profile for which question' table, from certified.nc (markdown)."""
-    lines = ["| quantity | within 1% | within 2% | within 5% |", "|---|---|---|---|"]
+    """The README's 'which setting for which question' table, from certified.nc (markdown): per
+    quantity and lever, the cheapest certified rung at each tolerance with its error and cost
+    (a run at the reference costs the last column)."""
+    tols = [f"{t:.0%}" for t in certified.within.values]
+    lines = ["| quantity | lever | " + " | ".join(f"within {t}" for t in tols)
+             + " | reference run |", "|---|---|" + "---|" * len(tols) + "---|"]
     for q in certified.quantity.values:
-        cells = []
-        for t in certified.within.values:
-            c = certified.sel(quantity=q, within=t)
-            rung = str(c.cheapest_rung.values)
-            cells.append("not resolved" if rung == "none" else
-                         f"{rung} ({float(c.error):+.1%} +- {float(c.error_ci95):.1%}, "
-                         f"{float(c.core_seconds):.0f} core-s)")
-        lines.append(f"| {q} | " + " | ".join(cells) + " |")
+        for lv in certified.lever.values:
+            c = certified.sel(quantity=q, lever=lv)
+            cells = []
+            for t in certified.within.values:
+                ct = c.sel(within=t)
+                rung = str(ct.cheapest_rung.values)
+                cells.append("none" if rung == "none" else
+                             f"{float(ct.cheapest_value):g} ({float(ct.error):+.1%} +- "
+                             f"{float(ct.error_ci95):.1%}, {float(ct.core_seconds):.0f} core-s)")
+            lines.append(f"| {q} | {lv} | " + " | ".join(cells)
+                         + f" | {float(c.reference_core_seconds):.0f} core-s |")
     return "\n".join(lines)

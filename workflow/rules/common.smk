@@ -1,4 +1,5 @@
 # Shared names: the validated study, the hashes that key the outputs, the sweep's runs.
+import json
 import os
 import sys
 

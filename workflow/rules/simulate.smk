@@ -1,18 +1,35 @@
 # Fill once per seed (closed bottom), then one discharge per (D, f, replicate).
 
 
-rule study_config:
-    """The parts of the config a fill / a discharge depends on, as YAML files keyed by hash."""
+rule fill_config:
+    """The part of the config a fill depends on, as a YAML file keyed by its hash. (One rule per
+    file: a new discharge protocol must not rewrite the fill's config and so rerun the fill.)"""
     output:
-        fill=f"{ROOT}/config/fill-{PHYSICS}.yaml",
-        discharge=f"{ROOT}/config/discharge-{PROTOCOL}.yaml",
+        f"{ROOT}/config/fill-{PHYSICS}.yaml",
     log:
-        f"{ROOT}/logs/study_config-{PROTOCOL}.log",
+        f"{ROOT}/logs/fill_config-{PHYSICS}.log",
     benchmark:
-        f"{ROOT}/benchmarks/study_config-{PROTOCOL}.tsv"
+        f"{ROOT}/benchmarks/fill_config-{PHYSICS}.tsv"
     params:
-        fill=lambda wc: physics_doc(config, False),
-        discharge=lambda wc: physics_doc(config, True),
+        # canonical text (sorted keys): a config that only reorders its keys changes no param
+        doc=lambda wc: json.dumps(physics_doc(config, False), sort_keys=True),
+        hashes=f"physics {PHYSICS}",
+    conda:
+        ENV
+    script:
+        "../scripts/study_config.py"
+
+
+rule discharge_config:
+    """The part of the config a discharge depends on, as a YAML file keyed by its hash."""
+    output:
+        f"{ROOT}/config/discharge-{PROTOCOL}.yaml",
+    log:
+        f"{ROOT}/logs/discharge_config-{PROTOCOL}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/discharge_config-{PROTOCOL}.tsv"
+    params:
+        doc=lambda wc: json.dumps(physics_doc(config, True), sort_keys=True),
         hashes=f"physics {PHYSICS}, protocol {PROTOCOL}",
     conda:
         ENV
@@ -23,7 +40,7 @@ rule study_config:
 rule fill:
     """Rain N grains into the closed silo and let them settle."""
     input:
-        config=rules.study_config.output.fill,
+        config=rules.fill_config.output[0],
     output:
         f"{ROOT}/fill/{PHYSICS}/seed{{seed}}.nc",
     log:
@@ -53,7 +70,7 @@ DISCHARGE_CMD = (
 rule discharge:
     """Open the orifice, turn the bottom, record M(t)."""
     input:
-        config=rules.study_config.output.discharge,
+        config=rules.discharge_config.output[0],
         fill=fill_of,
     output:
         f"{ROOT}/runs/{PROTOCOL}/plain/D{{D}}mm_f{{f}}Hz_r{{r}}/discharge.nc",

@@ -108,18 +108,25 @@ def findings_html(ds: xr.Dataset, title: str = "findings") -> str:
 
 def dataset_html(ds: xr.Dataset, title: str) -> str:
     """The whole dataset as an HTML page."""
-    # 3-D variables over (D, f) and one more axis (f_ref, replicate) become one grid per value
-    shown = [n for n in ds.data_vars if not n.endswith(ERRORS) and (ds[n].ndim <= 2 or (
-        ds[n].ndim == 3 and {"D", "f"} <= set(ds[n].dims)))]
+    # 3-D variables become one grid per value of their lead axis: the axis besides (D, f)
+    # (f_ref, replicate), or else the shortest one (the tolerance of certified.nc); matrices per
+    # value (a covariance over (param, param2)) stay in the netCDF file
+    shown = [n for n in ds.data_vars if not n.endswith(ERRORS) and ds[n].ndim <= 3
+             and not (ds[n].ndim == 3 and ds[n].dims[2] == ds[n].dims[1] + "2")]
     parts = [_head(title)]
     for name in [n for n in shown if ds[n].ndim >= 2]:
         da, err = ds[name], _error_of(ds, name)
         if da.ndim == 2:
             parts.append(_grid(ds, da, err, _label(ds, name)))
             continue
-        lead = next(d for d in da.dims if d not in ("D", "f"))
-        da = da.transpose(lead, "D", "f")
-        err = None if err is None else err.transpose(lead, "D", "f")
+        if {"D", "f"} <= set(da.dims):
+            lead = next(d for d in da.dims if d not in ("D", "f"))
+            order = (lead, "D", "f")
+        else:
+            lead = min(da.dims, key=lambda d: da.sizes[d])
+            order = (lead,) + tuple(d for d in da.dims if d != lead)
+        da = da.transpose(*order)
+        err = None if err is None else err.transpose(*order)
         for k, value in enumerate(_axis(ds[lead])):
             parts.append(_grid(ds, da[k], None if err is None else err[k],
                                f"{_label(ds, name)} at {lead} = {html.escape(value)}"))
