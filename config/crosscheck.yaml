@@ -29,3 +29,8 @@ sensitivity:
     textbook_damping: {discharge: {conventions: {damping: textbook}}}          # LIGGGHTS
     wall_lever_radius: {discharge: {conventions: {wall_lever: radius}}}
     rain_fill: {fill: {protocol: rain}}                                       # fills remade
+    # LIGGGHTS' conventions together (its wall lever, r - overlap / 2, lies between ours; kept)
+    liggghts_conventions:
+      discharge:
+        rim_sides: 64
+        conventions: {normal_force: attractive, spring_rotation: project, damping: textbook}

@@ -81,3 +81,30 @@ def test_smoke_crosscheck_runs_both_codes(tmp_path):
     assert sorted(sens.variant.values) == ["attractive_normal", "rim_64gon"]
     assert np.all(np.isfinite(sens.effect.values))
     assert (out / "crosscheck.png").stat().st_size > 10000
+
+
+def test_the_sensitivity_table_measures_each_switch_and_the_gap_it_leaves():
+    """Synthetic runs with known rates, the same fills for all: the baseline flows 10% slower
+    than LIGGGHTS; a switch that raises Q by 10% closes the gap, one that does nothing leaves
+    it. Paired by fill, the fill's own spread (3%) cancels."""
+    from silostudy.reduce.crosscheck import sensitivity_table
+    from silostudy.reduce.intervals import FlowingRule
+    from silostudy.synthetic import synthetic_discharge
+
+    def runs(q, tag):
+        return [synthetic_discharge(q, 3.0, seed=s, run_seed=100 * s + tag, orifice_diameter=0.02,
+                                    rotation_frequency=0.3, n_grains=10 ** 7, amplitude=0.02,
+                                    grain_mass=2.7e-6,
+                                    correlation_time=0.005, fill_spread=0.03)
+                for s in range(1, 6)]
+
+    base, ligg = runs(0.036, 1), runs(0.04, 2)
+    sens = sensitivity_table(base, {"closes": runs(0.04, 3), "nothing": runs(0.036, 4)},
+                             FlowingRule(skip=0.2, max_fraction=0.9), ligg)
+    gap, half = sens.attrs["baseline_gap"], sens.attrs["baseline_gap_ci95"]
+    assert abs(gap - (0.036 / 0.04 - 1)) < half < 0.02
+    closes, nothing = sens.sel(variant="closes"), sens.sel(variant="nothing")
+    assert abs(float(closes.effect) - 0.04 / 0.036 + 1) < float(closes.effect_ci95) < 0.02
+    assert int(closes.resolved) == 1 and int(nothing.resolved) == 0
+    assert abs(float(closes.gap)) < float(closes.gap_ci95)          # no gap left
+    assert float(nothing.gap) + float(nothing.gap_ci95) < 0         # the gap stays

@@ -75,3 +75,44 @@ def test_one_fill_never_decides_a_verdict():
     v, table = verdicts(study(1, dip=0.05))
     assert set(v.values()) == {UNRESOLVED}
     assert "one fill" in str(table.detail.values[2])
+
+
+def orifice_fields(fills, phi_dip=0.0, vz_dip=0.0, noise=0.003, seed=3):
+    """Orifice means per fill for the large sizes: phi and V_z each `*_dip` lower at 0.3 Hz than
+    at 0 and 1 Hz, the momentum P_z = rho_s phi V_z (downwards), each fill with `noise` relative
+    scatter (the fill's own offset shared by its three f, as in a paired study)."""
+    import xarray as xr
+    rng = np.random.default_rng(seed)
+    large = [D for D in SIZES if D > 4.8 * d]
+    shape = (len(large), len(FREQS), fills)
+    base = rng.normal(0.0, 0.02, (len(large), 1, fills))          # the fill's offset
+    at = np.array([[0.0, 1.0, 0.0]]).reshape(1, 3, 1)
+    phi = 0.55 * (1 + base) * (1 - phi_dip * at) * (1 + rng.normal(0, noise, shape))
+    vz = -0.25 * (1 - vz_dip * at) * (1 + rng.normal(0, noise, shape))
+    dims = ("D", "f", "replicate")
+    return xr.Dataset({"orifice_volume_fraction_mean_run": (dims, phi),
+                       "orifice_velocity_z_mean_run": (dims, vz),
+                       "orifice_momentum_z_mean_run": (dims, 2655.0 * phi * vz)},
+                      coords={"D": large, "f": FREQS})
+
+
+@pytest.fixture(scope="module")
+def large_flow():
+    return flowrate_table(study(3, dip=0.05, noise=0.15), RULE)
+
+
+@pytest.mark.parametrize("phi_dip, vz_dip, expected", [
+    (0.06, 0.0, REPRODUCED),       # the paper: the flux dips at 0.3 Hz because phi does
+    (0.0, 0.06, CONTRADICTED),     # the flux dips, but through V_z
+    (0.0, 0.0, CONTRADICTED),      # no dip: resolved less than half the claimed depth
+])
+def test_claim_6_needs_a_flux_minimum_carried_by_phi(large_flow, phi_dip, vz_dip, expected):
+    from silostudy.reduce.findings import claim6
+    found = claim6(orifice_fields(6, phi_dip, vz_dip), large_flow, d)
+    assert found.verdict == expected, found.detail
+
+
+def test_claim_6_is_unresolved_with_noise_larger_than_the_dip(large_flow):
+    from silostudy.reduce.findings import claim6
+    found = claim6(orifice_fields(3, 0.06, 0.0, noise=0.1), large_flow, d)
+    assert found.verdict == UNRESOLVED, found.detail

@@ -15,13 +15,19 @@ p = snakemake.params
 i = snakemake.input
 rule = FlowingRule.of(p.flowrate)
 baseline = [xr.load_dataset(f) for f in i.baseline]
-table = crosscheck_table(baseline, [xr.load_dataset(f) for f in i.liggghts], rule)
 runs = [xr.load_dataset(f) for f in i.variants]
 variants = {name: runs[k * p.per_variant:(k + 1) * p.per_variant]
             for k, name in enumerate(p.variants)}
-case = [r for r in baseline if f"D{r.attrs['orifice_diameter'] * 1e3:g}mm_f"
-        f"{r.attrs['rotation_frequency']:g}Hz" == p.sensitivity_case]
-sens = sensitivity_table(case, variants, rule)
+liggghts = [xr.load_dataset(f) for f in i.liggghts]
+table = crosscheck_table(baseline, liggghts, rule)
+
+
+def of_case(runs):
+    return [r for r in runs if f"D{r.attrs['orifice_diameter'] * 1e3:g}mm_f"
+            f"{r.attrs['rotation_frequency']:g}Hz" == p.sensitivity_case]
+
+
+sens = sensitivity_table(of_case(baseline), variants, rule, of_case(liggghts))
 sens.attrs["case"] = p.sensitivity_case
 prov = for_rule(snakemake)
 write_netcdf(table, snakemake.output.table, provenance=prov)

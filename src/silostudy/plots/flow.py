@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..reduce.findings import CLOG_MAJORITY
 from ..reduce.fits import eq1
 from .style import note, plt, save
 
@@ -109,17 +110,23 @@ def fig4_normalised_flow_rate(flow: xr.Dataset, contrasts: xr.Dataset, path) -> 
     d = float(flow.attrs["grain_diameter"])
     cmap = plt.get_cmap("viridis")
     nd = flow.sizes["D"]
+    any_stuck = False
     for i, D in enumerate(flow.D.values):
         ratio, err, _ = _ratio(contrasts, D)
         colour = cmap(i / max(nd - 1, 1))
+        # a (D, f) that clogs for good in most fills has no steady Q (claim 1's rule): its
+        # pre-clog rate is not drawn as a flow rate; it is marked at Q = 0 instead
+        sel = flow.sel(D=D)
+        stuck = sel.clogged_fraction.values > CLOG_MAJORITY
+        ratio = np.where(stuck, np.nan, ratio)
+        err = np.where(stuck, np.nan, err)
         ax.errorbar(flow.f, ratio, yerr=err, fmt="o-", capsize=3, color=colour,
                     label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
-        # runs that clogged for good have no flowing part (Q undefined): mark them at Q = 0
-        sel = flow.sel(D=D)
-        stuck = sel.f.values[(sel.clogged_fraction.values >= 1.0) & ~np.isfinite(sel.Q.values)]
-        ax.plot(stuck, np.zeros(len(stuck)), "x", color=colour, ms=9, mew=2)
-    if bool(((flow.clogged_fraction >= 1.0) & flow.Q.isnull()).any()):
-        ax.plot([], [], "x", color="0.3", ms=9, mew=2, label="clogged for good in every fill")
+        ax.plot(sel.f.values[stuck], np.zeros(int(stuck.sum())), "x", color=colour, ms=9, mew=2)
+        any_stuck |= bool(stuck.any())
+    if any_stuck:
+        ax.plot([], [], "x", color="0.3", ms=9, mew=2,
+                label=f"clogged for good in > {CLOG_MAJORITY:.0%} of fills")
     ax.set_xlabel("rotation frequency f (Hz)")
     ax.set_ylabel("Q / Q(f = 1 Hz)")
     ax.set_title("Fig. 4: normalised flow rate versus rotation frequency\n"

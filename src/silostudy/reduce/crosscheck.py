@@ -70,18 +70,31 @@ def crosscheck_table(silostudy_runs: list[xr.Dataset], liggghts_runs: list[xr.Da
 
 
 def sensitivity_table(baseline: list[xr.Dataset], variants: dict[str, list[xr.Dataset]],
-                      rule: FlowingRule) -> xr.Dataset:
-    """sensitivity.nc: per convention variant, Q(variant) / Q(baseline) - 1 paired by fill."""
+                      rule: FlowingRule, liggghts: list[xr.Dataset] | None = None) -> xr.Dataset:
+    """sensitivity.nc: per convention variant, Q(variant) / Q(baseline) - 1 paired by fill; with
+    the LIGGGHTS runs of the case, also Q(variant) / Q(LIGGGHTS) - 1 paired by fill (does the
+    variant close the gap?) and the baseline's own gap in the attributes."""
     base = per_run_rates(baseline, rule)
+    other = per_run_rates(liggghts or [], rule)
     names = list(variants)
-    eff, ci, n, q = (np.full(len(names), np.nan) for _ in range(4))
+    eff, ci, n, q, gap, gap_ci = (np.full(len(names), np.nan) for _ in range(6))
     for k, name in enumerate(names):
         rates = per_run_rates(variants[name], rule)
         common = sorted(set(rates) & set(base))
         est = paired_contrast([rates[c] for c in common], [base[c] for c in common])
         eff[k], ci[k], n[k] = est.value, est.half_width, est.n
         q[k] = float(np.nanmean([rates[c] for c in common])) if common else np.nan
+        both = sorted(set(rates) & set(other))
+        if both:
+            est = paired_contrast([rates[c] for c in both], [other[c] for c in both])
+            gap[k], gap_ci[k] = est.value, est.half_width
     resolved = np.isfinite(ci) & ((eff - ci > 0) | (eff + ci < 0))
+    attrs = {"baseline_flow_rate": float(np.nanmean(list(base.values()))) if base else np.nan}
+    both = sorted(set(base) & set(other))
+    if both:
+        est = paired_contrast([base[c] for c in both], [other[c] for c in both])
+        attrs.update(baseline_gap=est.value, baseline_gap_ci95=est.half_width,
+                     liggghts_flow_rate=float(np.nanmean([other[c] for c in both])))
     return xr.Dataset(
         {"effect": ("variant", eff, {"units": "1", "long_name": "Q(variant) / Q(baseline) - 1, "
                                                                "paired by fill"}),
@@ -89,6 +102,9 @@ def sensitivity_table(baseline: list[xr.Dataset], variants: dict[str, list[xr.Da
          "n_pairs": ("variant", n, {"units": "1", "long_name": "fills"}),
          "Q": ("variant", q, {"units": "kg s-1", "long_name": "flow rate of the variant"}),
          "resolved": ("variant", resolved.astype(np.int8),
-                      {"units": "1", "long_name": "1: the interval excludes 0"})},
+                      {"units": "1", "long_name": "1: the interval excludes 0"}),
+         "gap": ("variant", gap, {"units": "1", "long_name": "Q(variant) / Q(LIGGGHTS) - 1, "
+                                                            "paired by fill"}),
+         "gap_ci95": ("variant", gap_ci, {"units": "1", "long_name": "95% half-width"})},
         coords={"variant": ("variant", names, {"long_name": "convention switched"})},
-        attrs={"baseline_flow_rate": float(np.nanmean(list(base.values()))) if base else np.nan})
+        attrs=attrs)

@@ -287,13 +287,15 @@ def claim5(fits: xr.Dataset, reps: int, d: float) -> Finding:
 
 
 def claim6(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
-    rule = ("per snapshot orifice with D > 3.3 d: <P_z> over r < D/2 at z = 0 non-monotonic (a "
-            "minimum at an intermediate f resolved against both ends, paired by fill) and driven "
-            "by phi: |phi(f*) / phi(1 Hz) - 1| - |V_z(f*) / V_z(1 Hz) - 1| > 0 resolved; "
-            "contradicted if P_z is resolved monotonic (f* between the ends) or the V_z change "
-            "is resolved the larger")
+    rule = ("per snapshot orifice with D > 3.3 d that keeps flowing at f = 0: the flux -<P_z> "
+            "over r < D/2 at z = 0, " + _minimum_rule("|P_z|", DIP_DEPTH) + "; and driven by "
+            "phi: |phi(f*) / phi(1 Hz) - 1| - |V_z(f*) / V_z(1 Hz) - 1| > 0 resolved (reproduced "
+            "needs both); contradicted by the minimum rule or if the V_z change is resolved the "
+            "larger")
     if cg is None:
         return Finding(6, "<P_z> contrast", NAN_ESTIMATE, UNRESOLVED, rule, "no snapshot runs")
+    # P_z < 0 (downwards): the flux through the orifice is -P_z
+    flux = cg.assign(orifice_flux_run=-cg["orifice_momentum_z_mean_run"])
     verdicts, parts, stats = [], [], []
     freqs = list(cg.f.values)
     inner = [f for f in freqs if 0.0 < f < 1.0]
@@ -301,36 +303,27 @@ def claim6(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
         if D / d <= SMALL_ORIFICE or not inner or 0.0 not in freqs or 1.0 not in freqs \
                 or not flows_at_f0(flow, D):
             continue
-        var = "orifice_momentum_z_mean_run"
-        # P_z < 0 (downwards): the minimum of the flux is the maximum of P_z
-        flux = -cg[var]
-        means = [np.nanmean(flux.sel(D=D, f=f).values) for f in inner]
+        means = [np.nanmean(_per_replicate(flux, "orifice_flux_run", D, f)) for f in inner]
         if not np.any(np.isfinite(means)):
             continue
         f_star = inner[int(np.nanargmin(means))]
-        p1 = contrast_of(flux.sel(D=D, f=f_star).values, flux.sel(D=D, f=1.0).values)
-        p0 = contrast_of(flux.sel(D=D, f=f_star).values, flux.sel(D=D, f=0.0).values)
+        v_min, c1, text = _minimum(flux, "orifice_flux_run", D, freqs, DIP_DEPTH, "|P_z|")
         phi = _per_replicate(cg, "orifice_volume_fraction_mean_run", D, f_star) / \
             _per_replicate(cg, "orifice_volume_fraction_mean_run", D, 1.0) - 1.0
         vz = _per_replicate(cg, "orifice_velocity_z_mean_run", D, f_star) / \
             _per_replicate(cg, "orifice_velocity_z_mean_run", D, 1.0) - 1.0
         share = replicate_interval(np.abs(phi) - np.abs(vz))
-        why = _decided(p1) or _decided(p0) or _decided(share)
-        if why:
-            v = UNRESOLVED
+        why = _decided(share)
+        if v_min == CONTRADICTED or (not why and share.high < 0):
+            v = CONTRADICTED
+        elif v_min == REPRODUCED and not why and share.low > 0:
+            v = REPRODUCED
         else:
-            dip = (p1.high < 0 and p0.high < 0) or (p1.low > 0 and p0.low > 0)
-            between = (p1.high < 0 < p0.low) or (p0.high < 0 < p1.low)
-            if dip and share.low > 0:
-                v = REPRODUCED
-            elif between or share.high < 0:
-                v = CONTRADICTED
-            else:
-                v = UNRESOLVED
+            v = UNRESOLVED
         verdicts.append(v)
-        stats.append(p1)
-        parts.append(f"D = {D / d:.2f} d, f* = {f_star:g} Hz: |P_z| vs 1 Hz {_fmt(p1)}, vs 0 "
-                     f"{_fmt(p0)}; |dphi| - |dV_z| {_fmt(share)} -> {v}" + (f" ({why})" if why else ""))
+        stats.append(c1)
+        parts.append(f"D = {D / d:.2f} d, {text}; |dphi| - |dV_z| {_fmt(share)} -> {v}"
+                     + (f" ({why})" if why else ""))
     stat = stats[0] if stats else NAN_ESTIMATE
     return Finding(6, "|P_z|(f*) / |P_z|(1 Hz) - 1 at the orifice", stat, _combine(verdicts), rule,
                    "; ".join(parts) or "no large snapshot orifice with f = 0, 0 < f < 1, 1 Hz",
