@@ -6,7 +6,8 @@
 Needs the `liggghts` executable (Debian: apt-get install liggghts). Makes the bed with
 `silostudy fill` (the standard benchmark scene), writes it as a LIGGGHTS data file, times LIGGGHTS
 (serial) on it, then silostudy with 1 and 2 threads on the same bed, and prints particle-steps/s.
-The two codes take turns for --rounds rounds and each keeps its best round, so a slow spell of
+The two codes take turns for --rounds rounds and each keeps its best round (the ratios are also
+given per round, with a 95% t interval over rounds), so a slow spell of
 the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin).
@@ -14,6 +15,7 @@ time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import re
@@ -25,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from silostudy.bench import bench_study, best_rate, print_and_save
+from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 from silostudy.silo.geometry import silo_walls
 from silostudy.silo.protocol import fill, silo_engine
@@ -87,9 +90,11 @@ def main() -> None:
     skins = [float(x) for x in a.skins.split(",")]
     study = study_from_dict(bench_study(a.particles))
     best: dict[str, float] = {}
+    rounds: list[dict[str, float]] = []
 
     def keep(name, rate):
         best[name] = max(best.get(name, 0.0), rate)
+        rounds[-1][name] = rate
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -97,17 +102,26 @@ def main() -> None:
         write_data(tmp / "bed.data", filled.position.values, study.diameter,
                    study.material.density, study.silo_radius)
         for _ in range(a.rounds):
+            rounds.append({})
             keep("liggghts_serial", liggghts_rate(tmp, a.steps, a.particles))
             for skin in skins:
                 keep(f"silostudy_serial_skin{skin:g}", silostudy_rate(study, filled, a.steps, 1, skin))
-            keep("silostudy_serial", best[f"silostudy_serial_skin{skins[0]:g}"])
+            keep("silostudy_serial", rounds[-1][f"silostudy_serial_skin{skins[0]:g}"])
             keep("silostudy_2_threads", silostudy_rate(study, filled, a.steps, 2, skins[0]))
             keep("silostudy_discharge_serial", discharge_rate(study, filled, a.steps, 1))
+            print(json.dumps(rounds[-1]), flush=True)
     lig = best["liggghts_serial"]
+    ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
+              "thread_scaling": ("silostudy_2_threads", "silostudy_serial"),
+              "discharge_over_settled": ("silostudy_discharge_serial", "silostudy_serial")}
     out = {"particles": a.particles, "steps": a.steps, "rounds": a.rounds, **best,
-           "serial_ratio": best["silostudy_serial"] / lig,
-           "thread_scaling": best["silostudy_2_threads"] / best["silostudy_serial"],
-           "discharge_over_settled": best["silostudy_discharge_serial"] / best["silostudy_serial"]}
+           **{k: best[num] / best[den] for k, (num, den) in ratios.items()}}
+    # the same ratios within each round (both figures from the same spell of the machine), with
+    # the 95% t interval over rounds: the figure to quote, with its interval
+    for k, (num, den) in ratios.items():
+        est = replicate_interval([r[num] / r[den] for r in rounds])
+        out[f"{k}_per_round"] = est.value
+        out[f"{k}_per_round_ci95"] = est.half_width
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
     print_and_save(out, a.out)

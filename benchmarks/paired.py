@@ -6,7 +6,8 @@ machine's slow spells cannot bias (both versions live through the same spell).
 Checks `--base` out into a temporary git worktree (`--new` defaults to this working tree), fills
 the standard benchmark bed once, and in each round runs the serial settled-bed benchmark of both
 versions at the same time, `base` on core 0 and `new` on core 1, then the other way round. Prints
-every round's best-of-3 rate and the ratio new / base per pair. Needs two cores and `taskset`.
+every round's best-of-3 rate and the ratio new / base per pair, then the mean ratio with its
+95% t interval over pairs and whether it resolves a change. Needs two cores and `taskset`.
 """
 from __future__ import annotations
 
@@ -87,9 +88,13 @@ def main() -> None:
                     print(json.dumps(rows[-1]), flush=True)
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)])
+    from silostudy.reduce.intervals import replicate_interval   # this tree's, not the base's
     ratios = [r["ratio"] for r in rows]
+    est = replicate_interval(ratios)
     print(json.dumps({"pairs": len(rows), "new_faster_in": sum(x > 1 for x in ratios),
-                      "median_ratio": statistics.median(ratios)}, indent=1))
+                      "median_ratio": statistics.median(ratios), "mean_ratio": est.value,
+                      "mean_ratio_ci95": est.half_width,
+                      "resolved": bool(abs(est.value - 1.0) > est.half_width)}, indent=1))
 
 
 if __name__ == "__main__":
