@@ -64,10 +64,9 @@ class WallKind:
 
 # ------------------------------------------------------------------------------------- plate
 @kernel(inline="always")
-def plate_closest(px, py, pz, ax, ay, az, r_in, r_out, _unused, x, y, z):
-    """The plane through p with normal a, restricted to the annulus r_in <= rho <= r_out around
-    p: the closest point is on the face or, over the hole, on the circular rim (the orifice edge),
-    or beyond r_out on the outer edge."""
+def axial(px, py, pz, ax, ay, az, x, y, z):
+    """(x, y, z) about the axis through p along the unit a: the height h along the axis, the
+    radial vector q from the axis (m) and its length rho."""
     dx = x - px
     dy = y - py
     dz = z - pz
@@ -75,7 +74,15 @@ def plate_closest(px, py, pz, ax, ay, az, r_in, r_out, _unused, x, y, z):
     qx = dx - h * ax
     qy = dy - h * ay
     qz = dz - h * az
-    rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+    return h, qx, qy, qz, math.sqrt(qx * qx + qy * qy + qz * qz)
+
+
+@kernel(inline="always")
+def plate_closest(px, py, pz, ax, ay, az, r_in, r_out, _unused, x, y, z):
+    """The plane through p with normal a, restricted to the annulus r_in <= rho <= r_out around
+    p: the closest point is on the face or, over the hole, on the circular rim (the orifice edge),
+    or beyond r_out on the outer edge."""
+    _, qx, qy, qz, rho = axial(px, py, pz, ax, ay, az, x, y, z)
     if rho < r_in:
         if rho == 0.0:
             # centre on the axis: every rim point is as close; take one (measure zero)
@@ -226,14 +233,7 @@ POLYGON_PLATE_KIND = WallKind(
 @kernel(inline="always")
 def cylinder_closest(px, py, pz, ax, ay, az, radius, _u1, _u2, x, y, z):
     """The inside of the infinite cylinder of `radius` about the axis through p along a."""
-    dx = x - px
-    dy = y - py
-    dz = z - pz
-    h = dx * ax + dy * ay + dz * az
-    qx = dx - h * ax
-    qy = dy - h * ay
-    qz = dz - h * az
-    rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+    h, qx, qy, qz, rho = axial(px, py, pz, ax, ay, az, x, y, z)
     if rho == 0.0:
         return 0.0, 0.0, 0.0, False
     s = radius / rho

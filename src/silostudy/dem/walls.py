@@ -157,6 +157,20 @@ def wall_closest(walls, w, x, y, z):
 
 
 @kernel(inline="always")
+def surface_velocity(walls, w, cx, cy, cz):
+    """Velocity (m/s) of wall w's surface at the point c: omega a x (c - p), the wall turning at
+    omega about its axis a through its point p."""
+    om = walls.omega[w]
+    ax = walls.axis[w, 0]
+    ay = walls.axis[w, 1]
+    az = walls.axis[w, 2]
+    rx = cx - walls.point[w, 0]
+    ry = cy - walls.point[w, 1]
+    rz = cz - walls.point[w, 2]
+    return om * (ay * rz - az * ry), om * (az * rx - ax * rz), om * (ax * ry - ay * rx)
+
+
+@kernel(inline="always")
 def _release(i, w, wall_xi, wall_force):
     """No contact of grain i with wall w: clear its spring (and stored force) if set."""
     if wall_xi[i, w, 0] != 0.0 or wall_xi[i, w, 1] != 0.0 or wall_xi[i, w, 2] != 0.0:
@@ -235,17 +249,11 @@ def wall_forces_on_grain(i, g, walls, c, dt, track, wall_xi, wall_force):
         vx = g.vpred[i, 0] + g.wpred[i, 1] * bz - g.wpred[i, 2] * by
         vy = g.vpred[i, 1] + g.wpred[i, 2] * bx - g.wpred[i, 0] * bz
         vz = g.vpred[i, 2] + g.wpred[i, 0] * by - g.wpred[i, 1] * bx
-        om = walls.omega[w]
-        if om != 0.0:
-            ax = walls.axis[w, 0]
-            ay = walls.axis[w, 1]
-            az = walls.axis[w, 2]
-            rx = cx - walls.point[w, 0]
-            ry = cy - walls.point[w, 1]
-            rz = cz - walls.point[w, 2]
-            vx -= om * (ay * rz - az * ry)
-            vy -= om * (az * rx - ax * rz)
-            vz -= om * (ax * ry - ay * rx)
+        if walls.omega[w] != 0.0:
+            ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
+            vx -= ux
+            vy -= uy
+            vz -= uz
         gx, gy, gz, xix, xiy, xiz, d = hertz_mindlin(
             c, nx, ny, nz, overlap, r, g.mass[i], vx, vy, vz,
             wall_xi[i, w, 0], wall_xi[i, w, 1], wall_xi[i, w, 2], dt, track)
@@ -320,16 +328,10 @@ def wall_max_approach(pos, vel, walls, near):
             dist = math.sqrt(dx * dx + dy * dy + dz * dz)
             if dist == 0.0:
                 continue
-            om = walls.omega[w]
-            ax = walls.axis[w, 0]
-            ay = walls.axis[w, 1]
-            az = walls.axis[w, 2]
-            rx = cx - walls.point[w, 0]
-            ry = cy - walls.point[w, 1]
-            rz = cz - walls.point[w, 2]
-            vx = vel[i, 0] - om * (ay * rz - az * ry)
-            vy = vel[i, 1] - om * (az * rx - ax * rz)
-            vz = vel[i, 2] - om * (ax * ry - ay * rx)
+            ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
+            vx = vel[i, 0] - ux
+            vy = vel[i, 1] - uy
+            vz = vel[i, 2] - uz
             vn = (vx * dx + vy * dy + vz * dz) / dist
             if -vn > worst:
                 worst = -vn
