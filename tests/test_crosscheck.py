@@ -108,3 +108,10 @@ def test_the_sensitivity_table_measures_each_switch_and_the_gap_it_leaves():
     assert int(closes.resolved) == 1 and int(nothing.resolved) == 0
     assert abs(float(closes.gap)) < float(closes.gap_ci95)          # no gap left
     assert float(nothing.gap) + float(nothing.gap_ci95) < 0         # the gap stays
+    # the README's tables from the same numbers
+    from silostudy.reduce.crosscheck import crosscheck_markdown, crosscheck_table
+    table = crosscheck_table(base, ligg, FlowingRule(skip=0.2, max_fraction=0.9))
+    md = crosscheck_markdown(table, sens, 5.8e-3).splitlines()
+    assert md[2].startswith("| 20 mm (3.45 d) | 0.3 | 5 | 36.") and md[2].endswith("| resolved |")
+    assert [r.split(" | ")[0] for r in md[-2:]] == ["| closes", "| nothing"]
+    assert md[-2].endswith("| resolved | " + md[-2].split(" | ")[-2] + " | not resolved |")

@@ -86,6 +86,14 @@ def _cmd_fill(a) -> None:
                  threads=a.threads)
 
 
+def _cmd_splice(a) -> None:
+    from .readme import splice_file
+    try:
+        splice_file(a.file, a.block, a.source)
+    except ValueError as exc:
+        raise ConfigError(f"{a.file}: {exc}") from None
+
+
 def _cmd_discharge(a) -> None:
     from .silo.protocol import discharge_command
     discharge_command(a.config, a.fill, a.diameter, a.frequency, a.out,
@@ -149,6 +157,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wall-clock seconds between checkpoints (default: the config's)")
     f.add_argument("--threads", type=int, default=None, help="Numba threads (default: config's)")
     f.set_defaults(func=_cmd_fill)
+
+    sp = sub.add_parser("splice", help="replace a generated block of a markdown file (the "
+                        "README's tables) with a study's output")
+    sp.add_argument("file", help="the markdown file, e.g. README.md")
+    sp.add_argument("--block", required=True, help="NAME of the <!-- NAME:begin/end --> lines")
+    sp.add_argument("--from", dest="source", required=True, help="the text to put there")
+    sp.set_defaults(func=_cmd_splice)
 
     d = sub.add_parser("discharge", help="open the orifice, rotate the bottom, record M(t)")
     d.add_argument("config")

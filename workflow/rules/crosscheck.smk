@@ -10,6 +10,7 @@ rule crosscheck:
         f"{CROOT}/sensitivity.nc",
         f"{CROOT}/sensitivity.html",
         f"{CROOT}/crosscheck.png",
+        f"{CROOT}/crosscheck.md",
 
 
 rule cc_config:
@@ -93,12 +94,14 @@ rule cc_tables:
     output:
         table=f"{CROOT}/crosscheck.nc",
         sensitivity=f"{CROOT}/sensitivity.nc",
+        markdown=f"{CROOT}/crosscheck.md",
         figure=report(f"{CROOT}/crosscheck.png", caption="../report/crosscheck.rst",
                       category="Validation"),
     params:
         variants=list(VARIANT_RUNS),
         per_variant=len(CSEEDS),
         sensitivity_case=SENS_CASE,
+        grain_diameter=CBASE["grains"]["diameter"],
         flowrate=CBASE.get("flowrate", {}),
         provenance={"study": config["study"]},
     log:

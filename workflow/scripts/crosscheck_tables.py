@@ -1,5 +1,6 @@
 """Rule cc_tables: both codes' records and the variants' -> crosscheck.nc, sensitivity.nc and the
 figure."""
+import os
 import sys
 
 import xarray as xr
@@ -7,7 +8,7 @@ import xarray as xr
 from silostudy.io import write_netcdf
 from silostudy.plots.crosscheck import crosscheck_figure
 from silostudy.provenance import for_rule
-from silostudy.reduce.crosscheck import crosscheck_table, sensitivity_table
+from silostudy.reduce.crosscheck import crosscheck_markdown, crosscheck_table, sensitivity_table
 from silostudy.reduce.intervals import FlowingRule
 
 sys.stderr = open(snakemake.log[0], "w")
@@ -32,5 +33,9 @@ sens.attrs["case"] = p.sensitivity_case
 prov = for_rule(snakemake)
 write_netcdf(table, snakemake.output.table, provenance=prov)
 write_netcdf(sens, snakemake.output.sensitivity, provenance=prov)
-crosscheck_figure(table, sens, snakemake.output.figure)
+crosscheck_figure(table, sens, snakemake.output.figure, d=float(p.grain_diameter))
+tmp = snakemake.output.markdown + ".partial"
+with open(tmp, "w") as fh:
+    fh.write(crosscheck_markdown(table, sens, float(p.grain_diameter)))
+os.replace(tmp, snakemake.output.markdown)
 print(table, sens, file=sys.stderr)

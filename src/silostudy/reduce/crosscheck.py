@@ -108,3 +108,46 @@ def sensitivity_table(baseline: list[xr.Dataset], variants: dict[str, list[xr.Da
          "gap_ci95": ("variant", gap_ci, {"units": "1", "long_name": "95% half-width"})},
         coords={"variant": ("variant", names, {"long_name": "convention switched"})},
         attrs=attrs)
+
+
+def _pct(value: float, half: float) -> str:
+    if not np.isfinite(value):
+        return "-"
+    if not np.isfinite(half):
+        return f"{100 * value:+.1f}% (no interval)"
+    return f"{100 * value:+.1f}% [{100 * (value - half):+.1f}, {100 * (value + half):+.1f}]"
+
+
+def _verdict(value: float, half: float) -> str:
+    if not (np.isfinite(value) and np.isfinite(half)):
+        return "no interval"
+    return "resolved" if abs(value) > half else "not resolved"
+
+
+def crosscheck_markdown(table: xr.Dataset, sens: xr.Dataset, d: float) -> str:
+    """The README's validation tables (markdown) from crosscheck.nc and sensitivity.nc: Q per
+    code (mean over fills, 95% t interval), the paired ratio with its verdict; per convention,
+    its effect on Q and the gap to LIGGGHTS it leaves."""
+    lines = ["| D | f (Hz) | fills | silostudy Q (g/s) | LIGGGHTS Q (g/s) | "
+             "silostudy / LIGGGHTS - 1 (95%) | |", "|---|---|---|---|---|---|---|"]
+    for D in table.D.values:
+        for f in table.f.values:
+            c = table.sel(D=D, f=f)
+            q = [f"{1e3 * float(c.Q.sel(code=k)):.1f} +- {1e3 * float(c.Q_ci95.sel(code=k)):.1f}"
+                 for k in CODES]
+            r, h = float(c.ratio), float(c.ratio_ci95)
+            lines.append(f"| {D * 1e3:g} mm ({D / d:.2f} d) | {f:g} | {int(c.n_pairs)} | {q[0]} | "
+                         f"{q[1]} | {_pct(r, h)} | {_verdict(r, h)} |")
+    if sens.sizes.get("variant", 0):
+        lines += ["", f"Conventions switched one at a time in silostudy ({sens.attrs.get('case', '')}"
+                  f"; baseline silostudy / LIGGGHTS - 1 = "
+                  f"{_pct(sens.attrs.get('baseline_gap', np.nan), sens.attrs.get('baseline_gap_ci95', np.nan))}):",
+                  "", "| variant | fills | Q(variant) / Q(baseline) - 1 (95%) | | "
+                  "Q(variant) / Q(LIGGGHTS) - 1 (95%) | |", "|---|---|---|---|---|---|"]
+        for v in sens.variant.values:
+            s = sens.sel(variant=v)
+            e, h = float(s.effect), float(s.effect_ci95)
+            g, gh = float(s.gap), float(s.gap_ci95)
+            lines.append(f"| {v} | {int(s.n_pairs)} | {_pct(e, h)} | {_verdict(e, h)} | "
+                         f"{_pct(g, gh)} | {_verdict(g, gh)} |")
+    return "\n".join(lines) + "\n"
