@@ -29,8 +29,10 @@ sensitivity:
     textbook_damping: {discharge: {conventions: {damping: textbook}}}          # LIGGGHTS
     wall_lever_radius: {discharge: {conventions: {wall_lever: radius}}}
     rain_fill: {fill: {protocol: rain}}                                       # fills remade
-    # LIGGGHTS' conventions together (its wall lever, r - overlap / 2, lies between ours; kept)
+    # LIGGGHTS' conventions together (its wall lever, r - overlap / 2, lies between ours; kept),
+    # on six fills: the case's baseline and LIGGGHTS runs then cover fills 4-6 too
     liggghts_conventions:
+      seeds: [1, 2, 3, 4, 5, 6]
       discharge:
         rim_sides: 64
         conventions: {normal_force: attractive, spring_rotation: project, damping: textbook}

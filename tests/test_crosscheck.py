@@ -25,7 +25,7 @@ SMOKE = {
     "liggghts": {"executable": "liggghts"},
     "sensitivity": {"case": [0.024, 1.0],
                     "variants": {"rim_64gon": {"discharge": {"rim_sides": 64}},
-                                 "attractive_normal": {"discharge": {
+                                 "attractive_normal": {"seeds": [1, 2, 3], "discharge": {
                                      "conventions": {"normal_force": "attractive"}}}}},
 }
 
@@ -76,9 +76,13 @@ def test_smoke_crosscheck_runs_both_codes(tmp_path):
     assert np.all(q.values > 0)
     # the same scene in both codes: their flow rates agree to a factor of two even here
     assert 0.5 < float(q.sel(code="silostudy") / q.sel(code="liggghts")) < 2.0
-    assert int(table.n_pairs.sel(D=0.024, f=1.0)) == 2
+    # a variant with a third fill: the case's baseline and LIGGGHTS runs cover it, the others not
+    assert int(table.n_pairs.sel(D=0.024, f=1.0)) == 3
+    assert int(table.n_pairs.sel(D=0.024, f=0.0)) == 2
     sens = xr.load_dataset(out / "sensitivity.nc")
     assert sorted(sens.variant.values) == ["attractive_normal", "rim_64gon"]
+    assert sens.n_pairs.sel(variant=["attractive_normal", "rim_64gon"]).values.tolist() == [3, 2]
+    assert "| 24 mm (4.14 d) | 1 | 3 |" in (out / "crosscheck.md").read_text()
     assert np.all(np.isfinite(sens.effect.values))
     assert (out / "crosscheck.png").stat().st_size > 10000
 

@@ -99,7 +99,7 @@ rule cc_tables:
                       category="Validation"),
     params:
         variants=list(VARIANT_RUNS),
-        per_variant=len(CSEEDS),
+        runs_per_variant=[len(runs) for runs in VARIANT_RUNS.values()],
         sensitivity_case=SENS_CASE,
         grain_diameter=CBASE["grains"]["diameter"],
         flowrate=CBASE.get("flowrate", {}),

@@ -22,9 +22,15 @@ def merged(base, overrides):
     return out
 
 
+# a variant may run more fills than the others (`seeds:` in its entry); the case's baseline and
+# LIGGGHTS runs then cover every seed a variant runs, so each variant pairs with all its fills
+VSEEDS = {name: [int(s) for s in over.get("seeds", CSEEDS)]
+          for name, over in SENS["variants"].items()}
+SSEEDS = sorted(set(CSEEDS).union(*VSEEDS.values()))
 try:
     VARIANTS = {"baseline": CBASE}
-    VARIANTS.update({name: merged(CBASE, over) for name, over in SENS["variants"].items()})
+    VARIANTS.update({name: merged(CBASE, {k: v for k, v in over.items() if k != "seeds"})
+                     for name, over in SENS["variants"].items()})
     CSTUDIES = {name: study_from_dict(dict(doc)) for name, doc in VARIANTS.items()}
 except ConfigError as exc:
     raise WorkflowError(f"invalid cross-check config: {exc}")
@@ -49,7 +55,11 @@ def liggghts_run(case, seed):
     return f"{CROOT}/liggghts/{case}/seed{seed}/discharge.nc"
 
 
-BASELINE_RUNS = [silostudy_run("baseline", c, s) for c in CASES for s in CSEEDS]
-LIGGGHTS_RUNS = [liggghts_run(c, s) for c in CASES for s in CSEEDS]
-VARIANT_RUNS = {name: [silostudy_run(name, SENS_CASE, s) for s in CSEEDS]
+def seeds_of(case):
+    return SSEEDS if case == SENS_CASE else CSEEDS
+
+
+BASELINE_RUNS = [silostudy_run("baseline", c, s) for c in CASES for s in seeds_of(c)]
+LIGGGHTS_RUNS = [liggghts_run(c, s) for c in CASES for s in seeds_of(c)]
+VARIANT_RUNS = {name: [silostudy_run(name, SENS_CASE, s) for s in VSEEDS[name]]
                 for name in VARIANTS if name != "baseline"}

@@ -17,8 +17,9 @@ i = snakemake.input
 rule = FlowingRule.of(p.flowrate)
 baseline = [xr.load_dataset(f) for f in i.baseline]
 runs = [xr.load_dataset(f) for f in i.variants]
-variants = {name: runs[k * p.per_variant:(k + 1) * p.per_variant]
-            for k, name in enumerate(p.variants)}
+ends = [sum(p.runs_per_variant[:k + 1]) for k in range(len(p.variants))]
+variants = {name: runs[end - n:end]
+            for name, n, end in zip(p.variants, p.runs_per_variant, ends)}
 liggghts = [xr.load_dataset(f) for f in i.liggghts]
 table = crosscheck_table(baseline, liggghts, rule)
 
