@@ -119,3 +119,25 @@ def test_the_sensitivity_table_measures_each_switch_and_the_gap_it_leaves():
     assert md[2].startswith("| 20 mm (3.45 d) | 0.3 | 5 | 36.") and md[2].endswith("| resolved |")
     assert [r.split(" | ")[0] for r in md[-2:]] == ["| closes", "| nothing"]
     assert md[-2].endswith("| resolved | " + md[-2].split(" | ")[-2] + " | not resolved |")
+
+
+def test_a_case_that_clogs_for_good_has_no_q_and_no_ratio():
+    """Both codes clog for good at f = 0 in every fill: their pre-clog rates give no Q (the
+    findings' rule), the table says so instead of comparing them."""
+    from silostudy.reduce.crosscheck import crosscheck_markdown, crosscheck_table
+    from silostudy.reduce.intervals import FlowingRule
+    from silostudy.synthetic import synthetic_discharge
+
+    def runs(q):
+        return [synthetic_discharge(q, 2.0, seed=s, orifice_diameter=0.02, rotation_frequency=0.0,
+                                    n_grains=10 ** 6, clog_time=0.2, amplitude=2.0,
+                                    correlation_time=0.2) for s in range(1, 4)]
+
+    a, b = runs(0.002), runs(0.002)
+    assert all(r.attrs["status"] == "clogged" for r in a + b)
+    table = crosscheck_table(a, b, FlowingRule(skip=0.05, max_fraction=0.9))
+    assert table.clogged.values.ravel().tolist() == [3, 3]
+    assert np.isnan(table.Q.values).all() and np.isnan(table.ratio.values).all()
+    sens = xr.Dataset(coords={"variant": ("variant", np.array([], dtype=str))})
+    row = crosscheck_markdown(table, sens, 5.8e-3).splitlines()[2]
+    assert row.endswith("| - (clogged in 3 of 3) | - (clogged in 3 of 3) | - | both clog for good |")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from .findings import CLOG_MAJORITY
 from .flowrate import run_flow_rate
 from .intervals import FlowingRule, paired_contrast, replicate_interval
 
@@ -40,14 +41,27 @@ def crosscheck_table(silostudy_runs: list[xr.Dataset], liggghts_runs: list[xr.Da
     for c, code in enumerate(CODES):
         for (D, f, s), q in rates[code].items():
             q_run[diameters.index(D), freqs.index(f), c, seeds.index(s)] = q
+    clogged = np.zeros((len(diameters), len(freqs), len(CODES)), dtype=np.int64)
+    n_runs = np.zeros_like(clogged)
+    for c, runs in enumerate((silostudy_runs, liggghts_runs)):
+        for r in runs:
+            D, f, _ = _key(r)
+            n_runs[diameters.index(D), freqs.index(f), c] += 1
+            clogged[diameters.index(D), freqs.index(f), c] += r.attrs.get("status") == "clogged"
+    # a (D, f) that clogs for good in most fills of a code has no steady Q there (the findings'
+    # rule, claim 1): its pre-clog rates are kept in Q_run but give no Q and no ratio
+    stuck = clogged > CLOG_MAJORITY * np.maximum(n_runs, 1)
     shape = (len(diameters), len(freqs))
     q, q_ci = np.full(shape + (2,), np.nan), np.full(shape + (2,), np.nan)
     ratio, ratio_ci, n_pairs = (np.full(shape, np.nan) for _ in range(3))
     for i in range(len(diameters)):
         for j in range(len(freqs)):
             for c in range(2):
-                est = replicate_interval(q_run[i, j, c])
-                q[i, j, c], q_ci[i, j, c] = est.value, est.half_width
+                if not stuck[i, j, c]:
+                    est = replicate_interval(q_run[i, j, c])
+                    q[i, j, c], q_ci[i, j, c] = est.value, est.half_width
+            if stuck[i, j].any():
+                continue
             est = paired_contrast(q_run[i, j, 0], q_run[i, j, 1])
             ratio[i, j], ratio_ci[i, j], n_pairs[i, j] = est.value, est.half_width, est.n
     dims, dims_c = ("D", "f"), ("D", "f", "code")
@@ -58,6 +72,9 @@ def crosscheck_table(silostudy_runs: list[xr.Dataset], liggghts_runs: list[xr.Da
                                                           "paired by fill"}),
          "ratio_ci95": (dims, ratio_ci, {"units": "1", "long_name": "95% half-width"}),
          "n_pairs": (dims, n_pairs, {"units": "1", "long_name": "fills run by both codes"}),
+         "clogged": (dims_c, clogged, {"units": "1", "long_name": "fills whose run clogged "
+                                                             "for good (no flowing part after)"}),
+         "runs": (dims_c, n_runs, {"units": "1", "long_name": "runs (fills) of the code"}),
          "Q_run": (dims_c + ("replicate",), q_run,
                    {"units": "kg s-1", "long_name": "flow rate of each run"})},
         coords={"D": ("D", np.array(diameters), {"units": "m", "long_name": "orifice diameter"}),
@@ -124,6 +141,15 @@ def _verdict(value: float, half: float) -> str:
     return "resolved" if abs(value) > half else "not resolved"
 
 
+def _flow_cell(c: xr.Dataset, code: str) -> str:
+    """Q +- its half-width in g/s, and how many fills clogged for good."""
+    q, h = 1e3 * float(c.Q.sel(code=code)), 1e3 * float(c.Q_ci95.sel(code=code))
+    stuck = int(c.clogged.sel(code=code)) if "clogged" in c else 0
+    text = "-" if not np.isfinite(q) else (f"{q:.1f} +- {h:.1f}" if np.isfinite(h) else f"{q:.1f}")
+    runs = int(c.runs.sel(code=code)) if "runs" in c else 0
+    return text + (f" (clogged in {stuck} of {runs})" if stuck else "")
+
+
 def crosscheck_markdown(table: xr.Dataset, sens: xr.Dataset, d: float) -> str:
     """The README's validation tables (markdown) from crosscheck.nc and sensitivity.nc: Q per
     code (mean over fills, 95% t interval), the paired ratio with its verdict; per convention,
@@ -133,11 +159,14 @@ def crosscheck_markdown(table: xr.Dataset, sens: xr.Dataset, d: float) -> str:
     for D in table.D.values:
         for f in table.f.values:
             c = table.sel(D=D, f=f)
-            q = [f"{1e3 * float(c.Q.sel(code=k)):.1f} +- {1e3 * float(c.Q_ci95.sel(code=k)):.1f}"
-                 for k in CODES]
+            q = [_flow_cell(c, k) for k in CODES]
             r, h = float(c.ratio), float(c.ratio_ci95)
-            lines.append(f"| {D * 1e3:g} mm ({D / d:.2f} d) | {f:g} | {int(c.n_pairs)} | {q[0]} | "
-                         f"{q[1]} | {_pct(r, h)} | {_verdict(r, h)} |")
+            verdict = _verdict(r, h)
+            if "clogged" in c and bool((c.clogged > CLOG_MAJORITY * c.runs).all()):
+                verdict = "both clog for good"
+            pairs = int(c.n_pairs) if np.isfinite(float(c.n_pairs)) else 0
+            lines.append(f"| {D * 1e3:g} mm ({D / d:.2f} d) | {f:g} | {pairs} | {q[0]} | "
+                         f"{q[1]} | {_pct(r, h)} | {verdict} |")
     if sens.sizes.get("variant", 0):
         lines += ["", f"Conventions switched one at a time in silostudy ({sens.attrs.get('case', '')}"
                   f"; baseline silostudy / LIGGGHTS - 1 = "
