@@ -30,10 +30,18 @@ def crosscheck_figure(table: xr.Dataset, sens: xr.Dataset, path, d: float = 5.8e
                        capsize=3, color=f"C{i}", mfc="w" if code == "liggghts" else None,
                        label=f"{'LIGGGHTS' if code == 'liggghts' else code}, "
                              f"D = {D * 1e3:g} mm ({D / d:.2f} d)")
+            if "clogged" in table:
+                # clogged for good in most fills: no Q (marked at 0)
+                stuck = (table.clogged.sel(D=D, code=code) > 0.5 * table.runs.sel(D=D, code=code))
+                fs = table.f.values[stuck.values]
+                a.plot(fs + shift_a * (2 * k - 1), np.zeros(len(fs)), "x", color=f"C{i}", ms=8,
+                       mew=2)
         r = table.ratio.sel(D=D)
         b.errorbar(table.f + shift_b * (i - 0.5 * (table.sizes["D"] - 1)), 100 * r,
                    yerr=100 * table.ratio_ci95.sel(D=D), fmt="o-", capsize=3, color=f"C{i}",
                    label=f"D = {D * 1e3:g} mm ({D / d:.2f} d)")
+    if "clogged" in table and bool((table.clogged > 0.5 * table.runs).any()):
+        a.plot([], [], "x", color="0.3", ms=8, mew=2, label="clogged for good in most fills")
     a.set_ylabel("flow rate Q (g/s)")
     a.set_title("Q per code (95% between fills)", fontsize=9)
     a.legend(fontsize=7)
@@ -62,7 +70,7 @@ def crosscheck_figure(table: xr.Dataset, sens: xr.Dataset, path, d: float = 5.8e
             c.axvspan(100 * lo, 100 * hi, color="C1", alpha=0.25,
                       label=f"needed to reach LIGGGHTS: {100 * mid:+.1f}% "
                             f"[{100 * lo:+.1f}, {100 * hi:+.1f}]")
-        c.legend(fontsize=7, loc="best")
+        c.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
         c.set_ylim(-0.7, len(names) - 0.3)
     fig.suptitle("Validation against LIGGGHTS 3.8: the same scene and fills")
     fig.tight_layout()
