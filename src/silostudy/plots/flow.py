@@ -100,7 +100,7 @@ def _ratio(contrasts: xr.Dataset, D: float, f_ref: float = 1.0):
 def _method_note(contrasts: xr.Dataset) -> str:
     n = int(np.nanmax(contrasts.Q_contrast_n_pairs.values)) if contrasts.sizes["D"] else 0
     methods = sorted(set(contrasts.Q_contrast_method.values.ravel().tolist()) - {"none"})
-    return (f"95% intervals of the ratio, paired by fill (up to {n} fills; "
+    return (f"95% intervals of the ratio, paired by fill (up to {n} fill{'s' * (n != 1)}; "
             f"{', '.join(methods) or 'no interval'})")
 
 
