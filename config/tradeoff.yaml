@@ -34,8 +34,10 @@ levers:
   # that edge, so the ladder ends at the default study's 1e7. 5.46e9 Pa with nu = 0.3 is the
   # paper's equivalent modulus Y* = Y / (2 (1 - nu^2)) = 3 GPa.
   youngs_modulus: {rungs: [5.46e+9, 5.46e+8, 5.46e+7, 1.0e+7], reference: 5.46e+9}
-  # dt / t_collision up to the measured stability limit (0.5 at e = 0.9; refused above 0.4)
-  dt_fraction: {rungs: [0.01, 0.02, 0.04, 0.1, 0.2, 0.4], reference: 0.01}
+  # dt / t_collision up to the stability limit: two-grain collisions are stable to 0.5 at
+  # e = 0.9, but the dense fill at 0.4 blew up (overlap 86% of d at t = 0.07 s, all three seeds,
+  # this machine, config/tradeoff_dt.yaml), so the ladder ends at 0.2
+  dt_fraction: {rungs: [0.01, 0.02, 0.04, 0.1, 0.2], reference: 0.01}
   # the same at a low restitution (stable to 0.3 at e = 0.3; refused above 0.24)
   dt_fraction_e03: {kind: dt_fraction, restitution: 0.3, rungs: [0.01, 0.02, 0.04, 0.1, 0.2], reference: 0.01}
   # Rc / d with N scaled to keep the bed's aspect ratio; 16.4 is the paper's (N ~ 30600)

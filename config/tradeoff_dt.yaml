@@ -72,7 +72,6 @@ levers:
     - 0.04
     - 0.1
     - 0.2
-    - 0.4
     reference: 0.01
   duration:
     rungs:
