@@ -30,17 +30,16 @@ def crosscheck_figure(table: xr.Dataset, sens: xr.Dataset, path, d: float = 5.8e
                        capsize=3, color=f"C{i}", mfc="w" if code == "liggghts" else None,
                        label=f"{'LIGGGHTS' if code == 'liggghts' else code}, "
                              f"D = {D * 1e3:g} mm ({D / d:.2f} d)")
-            if "clogged" in table:
+            if "clogs_for_good" in table:
                 # clogged for good in most fills: no Q (marked at 0)
-                stuck = (table.clogged.sel(D=D, code=code) > 0.5 * table.runs.sel(D=D, code=code))
-                fs = table.f.values[stuck.values]
+                fs = table.f.values[table.clogs_for_good.sel(D=D, code=code).values == 1]
                 a.plot(fs + shift_a * (2 * k - 1), np.zeros(len(fs)), "x", color=f"C{i}", ms=8,
                        mew=2)
         r = table.ratio.sel(D=D)
         b.errorbar(table.f + shift_b * (i - 0.5 * (table.sizes["D"] - 1)), 100 * r,
                    yerr=100 * table.ratio_ci95.sel(D=D), fmt="o-", capsize=3, color=f"C{i}",
                    label=f"D = {D * 1e3:g} mm ({D / d:.2f} d)")
-    if "clogged" in table and bool((table.clogged > 0.5 * table.runs).any()):
+    if "clogs_for_good" in table and bool(table.clogs_for_good.any()):
         a.plot([], [], "x", color="0.3", ms=8, mew=2, label="clogged for good in most fills")
     a.set_ylabel("flow rate Q (g/s)")
     a.set_title("Q per code (95% between fills)", fontsize=9)

@@ -75,6 +75,9 @@ def crosscheck_table(silostudy_runs: list[xr.Dataset], liggghts_runs: list[xr.Da
          "clogged": (dims_c, clogged, {"units": "1", "long_name": "fills whose run clogged "
                                                              "for good (no flowing part after)"}),
          "runs": (dims_c, n_runs, {"units": "1", "long_name": "runs (fills) of the code"}),
+         "clogs_for_good": (dims_c, stuck.astype(np.int8),
+                            {"units": "1", "long_name": f"1: clogged for good in more than "
+                                                       f"{CLOG_MAJORITY:.0%} of the fills (no Q)"}),
          "Q_run": (dims_c + ("replicate",), q_run,
                    {"units": "kg s-1", "long_name": "flow rate of each run"})},
         coords={"D": ("D", np.array(diameters), {"units": "m", "long_name": "orifice diameter"}),
@@ -162,7 +165,7 @@ def crosscheck_markdown(table: xr.Dataset, sens: xr.Dataset, d: float) -> str:
             q = [_flow_cell(c, k) for k in CODES]
             r, h = float(c.ratio), float(c.ratio_ci95)
             verdict = _verdict(r, h)
-            if "clogged" in c and bool((c.clogged > CLOG_MAJORITY * c.runs).all()):
+            if "clogs_for_good" in c and bool(c.clogs_for_good.all()):
                 verdict = "both clog for good"
             pairs = int(c.n_pairs) if np.isfinite(float(c.n_pairs)) else 0
             lines.append(f"| {D * 1e3:g} mm ({D / d:.2f} d) | {f:g} | {pairs} | {q[0]} | "

@@ -179,18 +179,20 @@ def claim2(flow: xr.Dataset, d: float) -> Finding:
                    _combine(verdicts), rule, "; ".join(parts), parts)
 
 
-def _minimum(table, var, D, freqs, depth, kind_label) -> tuple[str, Estimate, str]:
-    """Sub-verdict for 'X(f) has a minimum at an intermediate f, ~depth below X(1 Hz)' at D."""
+def _minimum(table, var, D, freqs, depth, kind_label) -> tuple[str, Estimate, str, float]:
+    """Sub-verdict for 'X(f) has a minimum at an intermediate f, ~depth below X(1 Hz)' at D:
+    (verdict, X(f*) / X(1 Hz) - 1, detail, f*) with f* the intermediate f of lowest mean."""
     inner = [f for f in freqs if 0.0 < f < 1.0]
     if not inner or 0.0 not in freqs or 1.0 not in freqs:
-        return UNRESOLVED, NAN_ESTIMATE, "needs f = 0, 0 < f < 1 and f = 1 Hz"
+        return UNRESOLVED, NAN_ESTIMATE, "needs f = 0, 0 < f < 1 and f = 1 Hz", math.nan
     means = [np.nanmean(_per_replicate(table, var, D, f)) for f in inner]
     f_star = inner[int(np.nanargmin(means))] if np.any(np.isfinite(means)) else inner[0]
     c1 = _contrast(table, var, D, f_star, 1.0)
     c0 = _contrast(table, var, D, f_star, 0.0)
     why = _decided(c1) or _decided(c0)
     if why:
-        return UNRESOLVED, c1, f"f* = {f_star:g} Hz: vs 1 Hz {_fmt(c1)}, vs 0 {_fmt(c0)} ({why})"
+        return (UNRESOLVED, c1, f"f* = {f_star:g} Hz: vs 1 Hz {_fmt(c1)}, vs 0 {_fmt(c0)} ({why})",
+                f_star)
     if c1.high < 0 and c0.high < 0:
         v = REPRODUCED
     else:
@@ -202,7 +204,7 @@ def _minimum(table, var, D, freqs, depth, kind_label) -> tuple[str, Estimate, st
                 v = UNRESOLVED
                 break
     return v, c1, (f"f* = {f_star:g} Hz: {kind_label}(f*) / {kind_label}(1 Hz) - 1 = {_fmt(c1)}, "
-                   f"/ {kind_label}(0) - 1 = {_fmt(c0)} -> {v}")
+                   f"/ {kind_label}(0) - 1 = {_fmt(c0)} -> {v}"), f_star
 
 
 def _minimum_rule(name: str, depth: float) -> str:
@@ -219,7 +221,7 @@ def claim3(flow: xr.Dataset, d: float) -> Finding:
     large = [D for D in flow.D.values if D / d > SMALL_ORIFICE and flows_at_f0(flow, D)]
     verdicts, parts, stats = [], [], []
     for D in large:
-        v, c1, text = _minimum(flow, "Q_run", D, list(flow.f.values), DIP_DEPTH, "Q")
+        v, c1, text, _ = _minimum(flow, "Q_run", D, list(flow.f.values), DIP_DEPTH, "Q")
         verdicts.append(v)
         stats.append(c1)
         parts.append(f"D = {D / d:.2f} d, {text}")
@@ -303,11 +305,9 @@ def claim6(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
         if D / d <= SMALL_ORIFICE or not inner or 0.0 not in freqs or 1.0 not in freqs \
                 or not flows_at_f0(flow, D):
             continue
-        means = [np.nanmean(_per_replicate(flux, "orifice_flux_run", D, f)) for f in inner]
-        if not np.any(np.isfinite(means)):
+        if not np.isfinite(flux["orifice_flux_run"].sel(D=D).values).any():
             continue
-        f_star = inner[int(np.nanargmin(means))]
-        v_min, c1, text = _minimum(flux, "orifice_flux_run", D, freqs, DIP_DEPTH, "|P_z|")
+        v_min, c1, text, f_star = _minimum(flux, "orifice_flux_run", D, freqs, DIP_DEPTH, "|P_z|")
         phi = _per_replicate(cg, "orifice_volume_fraction_mean_run", D, f_star) / \
             _per_replicate(cg, "orifice_volume_fraction_mean_run", D, 1.0) - 1.0
         vz = _per_replicate(cg, "orifice_velocity_z_mean_run", D, f_star) / \
@@ -357,7 +357,7 @@ def claim7(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
             parts.append(f"D = {D / d:.2f} d (small): p_k(f_i) / p_k(f_i+1) - 1 = "
                          + ", ".join(_fmt(s) for s in steps) + f" -> {v}")
         elif D / d >= PK_LARGE and flows_at_f0(flow, D):
-            v, c1, text = _minimum(cg, "kinetic_pressure_run", D, freqs, DIP_DEPTH, "p_k")
+            v, c1, text, _ = _minimum(cg, "kinetic_pressure_run", D, freqs, DIP_DEPTH, "p_k")
             verdicts.append(v)
             stats.append(c1)
             parts.append(f"D = {D / d:.2f} d (large), {text}")
