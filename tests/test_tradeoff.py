@@ -112,6 +112,74 @@ def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
     assert set(plan.values()) == {4} and cost <= spent + 1.5 * per_replicate
 
 
+def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills(rng):
+    """dt / t_c = 0.4 blew up in every fill: its runs are recorded as unstable (no values), the
+    table counts them with the cause, the certified table and the plan pass it over."""
+    good = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 3, rng)
+    entries = []
+    for i, value in enumerate(LEVERS["dt_fraction"]["rungs"]):
+        for j in range(len(CASES)):
+            for r in range(3):
+                if value == 0.4:
+                    entries.append({"lever": "dt_fraction", "value": value, "case": j,
+                                    "replicate": r, "unstable": 1.0, "core_seconds": 1.0,
+                                    "problem": "fill: overlap of 86% of a grain diameter"})
+                else:
+                    entries.append({"lever": "dt_fraction", "value": value, "case": j,
+                                    "replicate": r, "unstable": 0.0,
+                                    **{k: float(good[k].values[i, j, r]) for k in
+                                       ("Q", "kinetic_pressure", "core_seconds",
+                                        "particle_steps")}})
+    values = run_values(entries, LEVERS, CASES, [1, 2, 3])
+    table = tradeoff_table(values, LEVERS)
+    bad = table.sel(rung="dt_fraction=0.4")
+    assert bad.unstable_runs.values.tolist() == [3.0, 3.0]
+    assert np.isnan(bad.Q_error.values).all() and int(bad.replicates.sum()) == 0
+    assert int(table.unstable_runs.sel(rung="dt_fraction=0.1").sum()) == 0
+    cert = certified_table(table)
+    assert "dt_fraction=0.4 (6 of 6 runs: fill: overlap of 86%" in cert.attrs["unstable"]
+    assert "dt_fraction=0.4" not in set(cert.cheapest_rung.values.ravel())
+    assert "Went bad (recorded as unstable, never certified): dt_fraction=0.4" in \
+        profile_table(cert)
+    # even a rung with some fills that went bad is not certified from the others
+    values["Q"].values[2, :, 0] = values["Q"].values[0, :, 0]
+    values["unstable"].values[2, :, 1:] = 0.0
+    values["Q"].values[2, :, 1:] = values["Q"].values[0, :, 1:]
+    table = tradeoff_table(values, LEVERS)
+    assert np.isfinite(table.Q_error.sel(rung="dt_fraction=0.4")).all()
+    assert "dt_fraction=0.4" not in set(certified_table(table).cheapest_rung.values.ravel())
+    # the plan: an unreachable target asks for the maximum, but not for the rung that went bad
+    values = run_values(entries, LEVERS, CASES, [1, 2, 3])
+    rung_sim = {("dt_fraction", v): f"dt-{v:g}" for v in LEVERS["dt_fraction"]["rungs"]}
+    plan, need, _ = plan_replicates(values, LEVERS, {"Q": {"D30mm_f0.3Hz": 0.001}}, 3, 8, 100.0,
+                                    rung_sim)
+    assert need["dt_fraction"] == 8
+    assert plan["dt-0.01"] == plan["dt-0.1"] == 8 and plan["dt-0.4"] == 3
+
+
+def test_fill_and_discharge_record_a_run_that_went_bad_when_asked(tmp_path):
+    """Y = 2e5 Pa trips the 5% overlap guard in the smoke fill within 0.02 s: exit 3 without
+    --record-unstable; with it, exit 0 and stand-ins carrying the cause, passed on to the
+    discharge."""
+    from silostudy.cli import main
+    from silostudy.silo.unstable import problem_of
+    config = tmp_path / "soft.yaml"
+    config.write_text(yaml.safe_dump(rung_doc(SMOKE["base"], "youngs_modulus", 2e5)))
+    fill = tmp_path / "fill.nc"
+    assert main(["fill", str(config), "--seed", "1", "--out", str(fill)]) == 3
+    assert not fill.exists()
+    assert main(["fill", str(config), "--seed", "1", "--out", str(fill), "--record-unstable"]) == 0
+    assert "overlap of" in problem_of(fill) and "limit 5%" in problem_of(fill)
+    out = tmp_path / "run"
+    assert main(["discharge", str(config), "--fill", str(fill), "--diameter", "0.022",
+                 "--frequency", "0.5", "--out", str(out), "--record-unstable"]) == 0
+    for name in ("discharge.nc", "snapshots.nc"):
+        assert problem_of(out / name).startswith("from its fill: fill: overlap of")
+    # an output with data and no mark is no stand-in
+    xr.Dataset({"x": ("i", [1.0])}, attrs={"seed": 1}).to_netcdf(tmp_path / "real.nc")
+    assert problem_of(tmp_path / "real.nc") is None
+
+
 SMOKE = {
     "study": "tradeoff_smoke",
     "base": {"study": "tradeoff_smoke",
@@ -128,7 +196,9 @@ SMOKE = {
     "targets": {"Q": {"D22mm_f0.5Hz": 0.001}},
     "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02},
                "duration": {"rungs": [0.2, 0.4], "reference": 0.4},
-               "cg_width": {"rungs": [0.5, 1.0], "reference": 1.0}},
+               "cg_width": {"rungs": [0.5, 1.0], "reference": 1.0},
+               # trips the overlap guard in the fill (recorded as unstable, not a failed job)
+               "youngs_modulus": {"rungs": [5e6, 2e5], "reference": 5e6}},
 }
 
 
@@ -150,5 +220,9 @@ def test_smoke_trade_study_through_snakemake(tmp_path):
     cert = xr.load_dataset(out / "certified.nc")
     assert cert.cheapest_rung.dims == ("quantity", "lever", "within")
     assert (out / "profiles.md").read_text().startswith("| quantity |")
+    soft = table.sel(rung="youngs_modulus=200000")
+    assert soft.unstable_runs.values.tolist() == [2.0, 2.0]        # the pilot, no more
+    assert "overlap of" in str(soft.unstable_cause.values)
+    assert "youngs_modulus=200000 (4 of 4 runs" in (out / "profiles.md").read_text()
     assert (out / "tradeoff.png").stat().st_size > 10000
     assert "<table>" in (out / "certified.html").read_text()

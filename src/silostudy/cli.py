@@ -83,7 +83,7 @@ def _cmd_bench(a) -> None:
 def _cmd_fill(a) -> None:
     from .silo.protocol import fill_command
     fill_command(a.config, a.out, seed=a.seed, checkpoint_every=a.checkpoint_every,
-                 threads=a.threads)
+                 threads=a.threads, record_unstable=a.record_unstable)
 
 
 def _cmd_splice(a) -> None:
@@ -98,7 +98,11 @@ def _cmd_discharge(a) -> None:
     from .silo.protocol import discharge_command
     discharge_command(a.config, a.fill, a.diameter, a.frequency, a.out,
                       checkpoint_every=a.checkpoint_every, threads=a.threads,
-                      snapshots=a.snapshots)
+                      snapshots=a.snapshots, record_unstable=a.record_unstable)
+
+
+UNSTABLE_HELP = ("a run that goes bad writes a stand-in output marked 'unstable' with the cause "
+                 "and exits 0 (studies that map where a setting stops working)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -156,6 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--checkpoint-every", type=float, default=None,
                    help="wall-clock seconds between checkpoints (default: the config's)")
     f.add_argument("--threads", type=int, default=None, help="Numba threads (default: config's)")
+    f.add_argument("--record-unstable", action="store_true", help=UNSTABLE_HELP)
     f.set_defaults(func=_cmd_fill)
 
     sp = sub.add_parser("splice", help="replace a generated block of a markdown file (the "
@@ -175,6 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--threads", type=int, default=None, help="Numba threads (default: config's)")
     d.add_argument("--snapshots", choices=["config", "off"], default="config",
                    help="write snapshots as discharge.snapshots says, or not at all")
+    d.add_argument("--record-unstable", action="store_true", help=UNSTABLE_HELP)
     d.set_defaults(func=_cmd_discharge)
     return p
 

@@ -195,10 +195,15 @@ def tradeoff_table(values: xr.Dataset, levers: dict, targets: dict | None = None
                                             "contrasts Q(a)/Q(b) - 1 from the reference's"})
     for k in ("particle_steps", "core_seconds", "dt_over_tc", "max_overlap_over_d"):
         if k in values:
-            ds[k] = (dims, np.nanmean(values[k].values, axis=2) if np.isfinite(
-                values[k].values).any() else np.full(shape, np.nan), {"units": "1" if k != "core_seconds" else "s"})
+            ds[k] = (dims, _mean_over_replicates(values[k].values),
+                     {"units": "1" if k != "core_seconds" else "s"})
     ds["replicates"] = (dims, np.isfinite(values["Q"].values).sum(axis=2).astype(float),
                         {"units": "1"})
+    if "unstable" in values:
+        ds["unstable_runs"] = (dims, np.nansum(values["unstable"].values, axis=2),
+                               {"units": "1", "long_name": "runs that went bad (recorded as "
+                                                          "unstable; no error, never certified)"})
+        ds["unstable_cause"] = values["unstable_cause"]
     ds.attrs["errors"] = ("paired by fill seed against the lever's reference rung: mean over "
                           "replicates of X(rung)/X(reference) - 1, 95% t interval")
     if targets:
@@ -210,6 +215,13 @@ def tradeoff_table(values: xr.Dataset, levers: dict, targets: dict | None = None
     return ds
 
 
+def _mean_over_replicates(x: np.ndarray) -> np.ndarray:
+    """Mean over the last axis of the finite values; NaN where there are none."""
+    n = np.isfinite(x).sum(axis=-1)
+    total = np.where(np.isfinite(x), x, 0.0).sum(axis=-1)
+    return np.where(n > 0, total / np.maximum(n, 1), np.nan)
+
+
 def run_values(entries: list[dict], levers: dict, cases: list[tuple[float, float]],
                seeds: list[int]) -> xr.Dataset:
     """The per-run values (rung, case, replicate) the table pairs: entries are
@@ -219,15 +231,24 @@ def run_values(entries: list[dict], levers: dict, cases: list[tuple[float, float
     names = [f"{lv}={v:g}" for lv, v in rungs]
     shape = (len(rungs), len(cases), len(seeds))
     keys = ("Q", "kinetic_pressure", "orifice_volume_fraction_mean", "orifice_velocity_z_mean",
-            "particle_steps", "core_seconds", "dt_over_tc", "max_overlap_over_d")
+            "particle_steps", "core_seconds", "dt_over_tc", "max_overlap_over_d", "unstable")
     data = {k: np.full(shape, np.nan) for k in keys}
+    cause = np.full(len(rungs), "", dtype=object)
     index = {r: k for k, r in enumerate(rungs)}
     for e in entries:
         i = index[(e["lever"], float(e["value"]))]
         for k in keys:
             if k in e:
                 data[k][i, e["case"], e["replicate"]] = e[k]
-    return xr.Dataset({k: (("rung", "case", "replicate"), v) for k, v in data.items()},
+        if e.get("problem") and not cause[i]:
+            cause[i] = e["problem"]
+    data_vars = {k: (("rung", "case", "replicate"), v) for k, v in data.items()}
+    data_vars["unstable"] = (("rung", "case", "replicate"), data["unstable"],
+                             {"long_name": "1 where the run went bad and was recorded as "
+                                           "unstable (its values NaN), 0 where it ran"})
+    data_vars["unstable_cause"] = (("rung",), cause.astype(str),
+                                   {"long_name": "the first unstable run's cause"})
+    return xr.Dataset(data_vars,
                       coords={"rung": names, "lever": ("rung", [lv for lv, _ in rungs]),
                               "value": ("rung", [v for _, v in rungs]),
                               "case": [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in cases],
@@ -245,6 +266,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
     from .io import core_seconds
     from .reduce.flowrate import run_flow_rate
     from .reduce.intervals import FlowingRule
+    from .silo.unstable import problem_of
     from .validate import read_yaml
     rule = FlowingRule.of(flowrate)
     labels = [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in cases]
@@ -260,6 +282,14 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                 if (sim, case, r, width) not in have:
                     continue
                 run_dir = Path(root) / "sims" / sim / case / f"seed{seeds[r]}"
+                core = core_seconds(Path(root) / "benchmarks" /
+                                    f"discharge-{sim}-{case}-seed{seeds[r]}.tsv")
+                problem = problem_of(run_dir / "discharge.nc")
+                if problem is not None:       # went bad: no values, the cause kept
+                    entries.append({"lever": lever, "value": value, "case": j, "replicate": r,
+                                    "unstable": 1.0, "problem": problem, "core_seconds": core,
+                                    "dt_over_tc": study.time_step / study.collision_time()})
+                    continue
                 dis = xr.load_dataset(run_dir / "discharge.nc")
                 scale = 1.0
                 if kind == "duration":
@@ -267,8 +297,6 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                     scale = value / float(dis.attrs["duration"])
                 cg = xr.load_dataset(Path(root) / "cg" / sim / f"w{width:g}" / case /
                                      f"seed{seeds[r]}" / "kinetic_pressure.nc")
-                core = core_seconds(Path(root) / "benchmarks" /
-                                    f"discharge-{sim}-{case}-seed{seeds[r]}.tsv")
                 fields = {k: float(cg[k]) for k in ("kinetic_pressure",
                                                     "orifice_volume_fraction_mean",
                                                     "orifice_velocity_z_mean")}
@@ -281,7 +309,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                               "orifice_volume_fraction_mean": np.nan,
                               "orifice_velocity_z_mean": np.nan}
                 entries.append({
-                    "lever": lever, "value": value, "case": j, "replicate": r,
+                    "lever": lever, "value": value, "case": j, "replicate": r, "unstable": 0.0,
                     "Q": run_flow_rate(dis, rule)[0].value, **fields,
                     "particle_steps": float(dis.attrs["particle_steps"]) * scale,
                     "core_seconds": core * scale,
@@ -291,6 +319,11 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
 
 
 # -------------------------------------------------------------------------------- the plan
+def went_bad(values: xr.Dataset, rung: str) -> bool:
+    """Whether any run of `rung` was recorded as unstable."""
+    return "unstable" in values and bool(np.nansum(values["unstable"].sel(rung=rung).values) > 0)
+
+
 def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
                 max_replicates: int) -> dict[str, int]:
     """Replicates each lever needs for its errors to reach the targets (Stein's rule on the
@@ -304,8 +337,8 @@ def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
         n = pilot
         for v in spec["rungs"]:
             rung = f"{lever}={float(v):g}"
-            if rung == ref:
-                continue
+            if rung == ref or went_bad(values, rung):
+                continue                 # more fills cannot certify a rung that went bad
             for q, per_case in targets.items():
                 for case, h in per_case.items():
                     x = values[q].sel(rung=rung, case=case).values
@@ -333,7 +366,8 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
         c = float(np.nansum(per_run[names.index(f"{lever}={value:g}")]))
         sim_cost[sim] = c
     spent = float(np.nansum(values["core_seconds"].values))
-    sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]})
+    sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]
+                           if not went_bad(values, f"{lv}={float(v):g}")})
                for lv, spec in levers.items() if kind_of(lv, spec) not in NO_SIMULATION}
     have: dict[str, int] = {sim: pilot for sim in sim_cost}
 
@@ -385,6 +419,8 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
     levers = [lv for lv in dict.fromkeys(lever) if lv not in NOT_SETTINGS]
     reference = table.reference.values
     names = list(table.rung.values)
+    bad = (table["unstable_runs"].sum("case").values > 0 if "unstable_runs" in table
+           else np.zeros(len(names), bool))
     shape = (len(rows), len(levers), len(tolerances))
     best = np.full(shape, "none", dtype=object)
     value = np.full(shape, np.nan)
@@ -400,7 +436,7 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
                 ref_cost[a, m] = cost[refs[0]]
             for b, tol in enumerate(tolerances):
                 ok = [k for k in range(len(names)) if lever[k] == lv and not reference[k]
-                      and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
+                      and not bad[k] and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
                 if not ok:
                     continue
                 k = min(ok, key=lambda k: cost[k])
@@ -426,7 +462,22 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
                 "lever": ("lever", levers, {"long_name": "lever (the others at the base)"}),
                 "within": ("within", np.array(tolerances),
                            {"units": "1", "long_name": "tolerance: the error's interval within +-"})},
-        attrs={"rule": "a rung is certified at tolerance t when |error| + half-width <= t"})
+        attrs={"rule": "a rung is certified at tolerance t when |error| + half-width <= t",
+               "unstable": unstable_text(table)})
+
+
+def unstable_text(table: xr.Dataset) -> str:
+    """The rungs that went bad, with how many runs and the first cause ('' if none)."""
+    if "unstable_runs" not in table:
+        return ""
+    parts = []
+    for k, rung in enumerate(table.rung.values):
+        bad = int(table["unstable_runs"].values[k].sum())
+        if bad:
+            runs = int(bad + table["replicates"].values[k].sum())
+            parts.append(f"{rung} ({bad} of {runs} runs: "
+                         f"{str(table['unstable_cause'].values[k])})")
+    return "; ".join(parts)
 
 
 def profile_table(certified: xr.Dataset) -> str:
@@ -448,4 +499,7 @@ def profile_table(certified: xr.Dataset) -> str:
                              f"{float(ct.error_ci95):.1%}, {float(ct.core_seconds):.0f} core-s)")
             lines.append(f"| {q} | {lv} | " + " | ".join(cells)
                          + f" | {float(c.reference_core_seconds):.0f} core-s |")
+    if certified.attrs.get("unstable"):
+        lines += ["", f"Went bad (recorded as unstable, never certified): "
+                      f"{certified.attrs['unstable']}."]
     return "\n".join(lines)

@@ -61,7 +61,7 @@ rule tradeoff_fill:
     conda:
         ENV
     shell:
-        "{params.cli} fill {input} --seed {wildcards.seed} --out {output} 2> {log}"
+        "{params.cli} fill {input} --seed {wildcards.seed} --out {output} --record-unstable 2> {log}"
 
 
 rule tradeoff_discharge:
@@ -83,7 +83,7 @@ rule tradeoff_discharge:
         ENV
     shell:
         "{params.cli} discharge {input.config} --fill {input.fill} --diameter {params.diameter} "
-        "--frequency {wildcards.f} --out {params.out} 2> {log}"
+        "--frequency {wildcards.f} --out {params.out} --record-unstable 2> {log}"
 
 
 rule tradeoff_cg:

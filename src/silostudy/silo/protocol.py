@@ -28,6 +28,7 @@ from ..validate import ConfigError
 from .config import FILL_SPEED, G, Study, load_study
 from .geometry import lattice_in_cylinder, silo_walls
 from .record import CLOGGED, EMPTIED, FINISHED, FLOWING, DischargeRecorder
+from .unstable import problem_of, write_marker
 
 
 #: the lattice's gap (in grain radii) of the `rain` fill protocol: spacing 1.4 d, the grains
@@ -162,9 +163,19 @@ def _with_threads(study: Study, threads: int | None) -> Study:
 
 
 def fill_command(config: str, out: str, seed: int | None = None,
-                 checkpoint_every: float | None = None, threads: int | None = None) -> None:
+                 checkpoint_every: float | None = None, threads: int | None = None,
+                 record_unstable: bool = False) -> None:
+    """`silostudy fill`. With `record_unstable`, a fill that goes bad writes the stand-in of
+    silostudy.silo.unstable at `out` (the cause in its `unstable` attribute) and returns."""
     study = _with_threads(load_study(config), threads)
-    fill(study, study.doc["fill"]["seeds"][0] if seed is None else seed, out, checkpoint_every)
+    seed = study.doc["fill"]["seeds"][0] if seed is None else seed
+    try:
+        fill(study, seed, out, checkpoint_every)
+    except SimulationError as exc:
+        if not record_unstable:
+            raise
+        write_marker(out, str(exc), seed=seed, physics_hash=study.physics_hash())
+        print(f"[fill] went bad, recorded as unstable in {out}: {exc}", file=sys.stderr)
 
 
 # ------------------------------------------------------------------------------------- discharge
@@ -392,8 +403,26 @@ def _write_snapshot(writer: SnapshotWriter, engine: Engine, snaps: dict) -> None
 
 def discharge_command(config: str, fill_path: str, diameter: float, frequency: float, out: str,
                       checkpoint_every: float | None = None, threads: int | None = None,
-                      snapshots: str = "config") -> None:
+                      snapshots: str = "config", record_unstable: bool = False) -> None:
+    """`silostudy discharge`. With `record_unstable`, a discharge that goes bad, or one from a
+    fill recorded as unstable, writes the stand-ins of silostudy.silo.unstable in place of
+    discharge.nc (and snapshots.nc if the config writes snapshots) and returns."""
     study = _with_threads(load_study(config), threads)
     if snapshots == "off":
         study = dataclasses.replace(study, snapshots={})
-    discharge(study, fill_path, diameter, frequency, out, checkpoint_every)
+    problem = problem_of(fill_path) if record_unstable and Path(fill_path).is_file() else None
+    if problem is None:
+        try:
+            discharge(study, fill_path, diameter, frequency, out, checkpoint_every)
+            return
+        except SimulationError as exc:
+            if not record_unstable:
+                raise
+            problem = f"discharge: {exc}"
+    else:
+        problem = f"from its fill: {problem}"
+    names = ["discharge.nc"] + (["snapshots.nc"] if "interval" in study.snapshots else [])
+    for name in names:
+        write_marker(Path(out) / name, problem, orifice_diameter=diameter,
+                     rotation_frequency=frequency)
+    print(f"[discharge] went bad, recorded as unstable in {out}: {problem}", file=sys.stderr)
