@@ -40,8 +40,9 @@ levers:
   dt_fraction: {rungs: [0.01, 0.02, 0.04, 0.1, 0.2], reference: 0.01}
   # the same at a low restitution (stable to 0.3 at e = 0.3; refused above 0.24)
   dt_fraction_e03: {kind: dt_fraction, restitution: 0.3, rungs: [0.01, 0.02, 0.04, 0.1, 0.2], reference: 0.01}
-  # Rc / d with N scaled to keep the bed's aspect ratio; 16.4 is the paper's (N ~ 30600)
-  size: {rungs: [3.0, 6.0, 9.0, 16.4], reference: 16.4}
+  # Rc / d with N scaled to keep the bed's aspect ratio; 16.4 is the paper's (N ~ 30600); not
+  # below 6: at Rc / d = 3 the 30 mm orifice would take 86% of the bottom's diameter
+  size: {rungs: [6.0, 9.0, 16.4], reference: 16.4}
   # the statistical lever: the base runs' records cut to their first T seconds
   duration: {rungs: [0.6, 0.9, 1.2], reference: 1.2}
   # the default and reproduce profiles' physics levers at once (Y = 1e7, dt / t_c = 0.04)

@@ -63,5 +63,8 @@ def entry_inputs(runs):
 def planned_runs():
     with open(checkpoints.tradeoff_plan.get().output[0]) as fh:
         plan = yaml.safe_load(fh)
+    # a plan from before a lever was added lacks its simulations: the pilot (the checkpoint
+    # reruns once they exist)
     return sorted({(RUNG_SIM[(lv, v)], case, r, width_of(lv, v)) for lv, v in RUNGS
-                   for case in CASE_LABELS for r in range(plan[RUNG_SIM[(lv, v)]])})
+                   for case in CASE_LABELS
+                   for r in range(plan.get(RUNG_SIM[(lv, v)], REPS["pilot"]))})
