@@ -130,3 +130,14 @@ def test_stein_rule_and_clopper_pearson():
     assert hi == 1.0 and lo == pytest.approx(0.025 ** 0.25, rel=1e-6)
     lo, hi = clopper_pearson(0, 10)
     assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-6)
+
+
+def test_interval_text_and_resolution_say_what_the_interval_shows():
+    from silostudy.reduce.intervals import interval_text, resolution
+    assert interval_text(0.013, 0.012) == "+1.3% [+0.1, +2.5]"
+    assert interval_text(-0.042, 0.06, n=6) == "-4.2% [-10.2, +1.8] (n = 6)"
+    assert interval_text(2.0, 0.5, percent=False) == "+2.0 [+1.5, +2.5]"
+    assert interval_text(0.01, float("nan"), n=1) == "+1.0% (no interval)"
+    assert interval_text(float("nan"), 0.1, missing="n/a") == "n/a"
+    assert resolution(0.013, 0.012) == "resolved" and resolution(-0.042, 0.06) == "not resolved"
+    assert resolution(-0.05, 0.03) == "resolved" and resolution(0.1, float("nan")) == "no interval"

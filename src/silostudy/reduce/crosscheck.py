@@ -14,7 +14,8 @@ import xarray as xr
 
 from .findings import CLOG_MAJORITY
 from .flowrate import run_flow_rate
-from .intervals import FlowingRule, paired_contrast, replicate_interval
+from .intervals import (FlowingRule, interval_text, paired_contrast, replicate_interval,
+                        resolution)
 
 CODES = ("silostudy", "liggghts")
 
@@ -130,20 +131,6 @@ def sensitivity_table(baseline: list[xr.Dataset], variants: dict[str, list[xr.Da
         attrs=attrs)
 
 
-def _pct(value: float, half: float) -> str:
-    if not np.isfinite(value):
-        return "-"
-    if not np.isfinite(half):
-        return f"{100 * value:+.1f}% (no interval)"
-    return f"{100 * value:+.1f}% [{100 * (value - half):+.1f}, {100 * (value + half):+.1f}]"
-
-
-def _verdict(value: float, half: float) -> str:
-    if not (np.isfinite(value) and np.isfinite(half)):
-        return "no interval"
-    return "resolved" if abs(value) > half else "not resolved"
-
-
 def _flow_cell(c: xr.Dataset, code: str) -> str:
     """Q +- its half-width in g/s, and how many fills clogged for good."""
     q, h = 1e3 * float(c.Q.sel(code=code)), 1e3 * float(c.Q_ci95.sel(code=code))
@@ -164,22 +151,22 @@ def crosscheck_markdown(table: xr.Dataset, sens: xr.Dataset, d: float) -> str:
             c = table.sel(D=D, f=f)
             q = [_flow_cell(c, k) for k in CODES]
             r, h = float(c.ratio), float(c.ratio_ci95)
-            verdict = _verdict(r, h)
+            verdict = resolution(r, h)
             if "clogs_for_good" in c and bool(c.clogs_for_good.all()):
                 verdict = "both clog for good"
             pairs = int(c.n_pairs) if np.isfinite(float(c.n_pairs)) else 0
             lines.append(f"| {D * 1e3:g} mm ({D / d:.2f} d) | {f:g} | {pairs} | {q[0]} | "
-                         f"{q[1]} | {_pct(r, h)} | {verdict} |")
+                         f"{q[1]} | {interval_text(r, h)} | {verdict} |")
     if sens.sizes.get("variant", 0):
         lines += ["", f"Conventions switched one at a time in silostudy ({sens.attrs.get('case', '')}"
                   f"; baseline silostudy / LIGGGHTS - 1 = "
-                  f"{_pct(sens.attrs.get('baseline_gap', np.nan), sens.attrs.get('baseline_gap_ci95', np.nan))}):",
+                  f"{interval_text(sens.attrs.get('baseline_gap', np.nan), sens.attrs.get('baseline_gap_ci95', np.nan))}):",
                   "", "| variant | fills | Q(variant) / Q(baseline) - 1 (95%) | | "
                   "Q(variant) / Q(LIGGGHTS) - 1 (95%) | |", "|---|---|---|---|---|---|"]
         for v in sens.variant.values:
             s = sens.sel(variant=v)
             e, h = float(s.effect), float(s.effect_ci95)
             g, gh = float(s.gap), float(s.gap_ci95)
-            lines.append(f"| {v} | {int(s.n_pairs)} | {_pct(e, h)} | {_verdict(e, h)} | "
-                         f"{_pct(g, gh)} | {_verdict(g, gh)} |")
+            lines.append(f"| {v} | {int(s.n_pairs)} | {interval_text(e, h)} | {resolution(e, h)} | "
+                         f"{interval_text(g, gh)} | {resolution(g, gh)} |")
     return "\n".join(lines) + "\n"

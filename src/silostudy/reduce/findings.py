@@ -27,7 +27,8 @@ import xarray as xr
 
 from .contrasts import contrast_of
 from ..regime import BEYOND
-from .intervals import NAN_ESTIMATE, REPLICATES, Estimate, clopper_pearson, replicate_interval
+from .intervals import (NAN_ESTIMATE, REPLICATES, Estimate, clopper_pearson, interval_text,
+                        replicate_interval)
 
 REPRODUCED, CONTRADICTED, UNRESOLVED = "reproduced", "contradicted", "not resolved"
 
@@ -84,12 +85,7 @@ def _combine(verdicts: list[str]) -> str:
 
 
 def _fmt(est: Estimate, pct: bool = True) -> str:
-    if not np.isfinite(est.value):
-        return "n/a"
-    k = 100.0 if pct else 1.0
-    unit = "%" if pct else ""
-    return (f"{k * est.value:+.1f}{unit} [{k * est.low:+.1f}, {k * est.high:+.1f}] (n = {est.n})"
-            if np.isfinite(est.half_width) else f"{k * est.value:+.1f}{unit} (no interval)")
+    return interval_text(est.value, est.half_width, n=est.n, percent=pct, missing="n/a")
 
 
 def _per_replicate(table: xr.Dataset, var: str, D: float, f: float) -> np.ndarray:

@@ -110,6 +110,26 @@ class Estimate:
 NAN_ESTIMATE = Estimate(math.nan, math.nan, 0, NONE)
 
 
+def interval_text(value: float, half: float, n: int | None = None, percent: bool = True,
+                  missing: str = "-") -> str:
+    """'+1.3% [+0.1, +2.5]' (with ' (n = 3)' when n is given); 'value (no interval)' without a
+    finite half-width; `missing` without a value. The one format of the tables' intervals."""
+    if not np.isfinite(value):
+        return missing
+    k, unit = (100.0, "%") if percent else (1.0, "")
+    if not np.isfinite(half):
+        return f"{k * value:+.1f}{unit} (no interval)"
+    text = f"{k * value:+.1f}{unit} [{k * (value - half):+.1f}, {k * (value + half):+.1f}]"
+    return text if n is None else f"{text} (n = {n})"
+
+
+def resolution(value: float, half: float) -> str:
+    """'resolved' when the 95% interval excludes 0, else 'not resolved' ('no interval')."""
+    if not (np.isfinite(value) and np.isfinite(half)):
+        return "no interval"
+    return "resolved" if abs(value) > half else "not resolved"
+
+
 def t95(n: int) -> float:
     """t(0.975, n - 1): the 95% two-sided Student factor for a mean of n values."""
     return float(stats.t.ppf(0.975, n - 1)) if n >= 2 else math.inf
