@@ -139,8 +139,7 @@ def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills
     cert = certified_table(table)
     assert "dt_fraction=0.4 (6 of 6 runs: fill: overlap of 86%" in cert.attrs["unstable"]
     assert "dt_fraction=0.4" not in set(cert.cheapest_rung.values.ravel())
-    assert "Went bad (recorded as unstable, never certified): dt_fraction=0.4" in \
-        profile_table(cert)
+    assert "dt_fraction=0.4 (6 of 6 runs" in profile_table(cert).splitlines()[-1]
     # even a rung with some fills that went bad is not certified from the others
     values["Q"].values[2, :, 0] = values["Q"].values[0, :, 0]
     values["unstable"].values[2, :, 1:] = 0.0
@@ -155,6 +154,20 @@ def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills
                                     rung_sim)
     assert need["dt_fraction"] == 8
     assert plan["dt-0.01"] == plan["dt-0.1"] == 8 and plan["dt-0.4"] == 3
+    # a reference that went bad in one fill (the paper's size at 1 Hz): nothing of its lever is
+    # certified, and the lever gets no more fills
+    values = values_of(0.3, [0.0, -0.004, -0.001], 0.003, 8, rng)
+    values["unstable"] = xr.zeros_like(values["Q"])
+    values["unstable_cause"] = ("rung", np.array(["", "", ""]))
+    table = tradeoff_table(values, LEVERS)
+    assert "dt_fraction=0.4" in set(certified_table(table).cheapest_rung.values.ravel())
+    values["unstable"].values[0, 1, 3] = 1.0
+    values["Q"].values[0, 1, 3] = np.nan
+    table = tradeoff_table(values, LEVERS)
+    assert set(certified_table(table).cheapest_rung.values.ravel()) == {"none"}
+    plan, need, _ = plan_replicates(values, LEVERS, {"Q": {"D30mm_f0.3Hz": 0.0001}}, 8, 10,
+                                    100.0, rung_sim)
+    assert need["dt_fraction"] == 8 and set(plan.values()) == {8}
 
 
 def test_fill_and_discharge_record_a_run_that_went_bad_when_asked(tmp_path):

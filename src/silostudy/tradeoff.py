@@ -335,6 +335,9 @@ def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
             continue
         ref = f"{lever}={float(spec['reference']):g}"
         n = pilot
+        if went_bad(values, ref):     # nothing of this lever can be certified: no more fills
+            need[lever] = pilot
+            continue
         for v in spec["rungs"]:
             rung = f"{lever}={float(v):g}"
             if rung == ref or went_bad(values, rung):
@@ -367,7 +370,8 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
         sim_cost[sim] = c
     spent = float(np.nansum(values["core_seconds"].values))
     sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]
-                           if not went_bad(values, f"{lv}={float(v):g}")})
+                           if not went_bad(values, f"{lv}={float(v):g}")
+                           and not went_bad(values, f"{lv}={float(spec['reference']):g}")})
                for lv, spec in levers.items() if kind_of(lv, spec) not in NO_SIMULATION}
     have: dict[str, int] = {sim: pilot for sim in sim_cost}
 
@@ -434,6 +438,8 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
             refs = [k for k in range(len(names)) if lever[k] == lv and reference[k]]
             if refs:
                 ref_cost[a, m] = cost[refs[0]]
+            if any(bad[k] for k in refs):     # errors against a reference that went bad
+                continue
             for b, tol in enumerate(tolerances):
                 ok = [k for k in range(len(names)) if lever[k] == lv and not reference[k]
                       and not bad[k] and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
@@ -500,6 +506,7 @@ def profile_table(certified: xr.Dataset) -> str:
             lines.append(f"| {q} | {lv} | " + " | ".join(cells)
                          + f" | {float(c.reference_core_seconds):.0f} core-s |")
     if certified.attrs.get("unstable"):
-        lines += ["", f"Went bad (recorded as unstable, never certified): "
+        lines += ["", f"Went bad (recorded as unstable, never certified; a lever whose "
+                      f"reference went bad certifies none of its rungs): "
                       f"{certified.attrs['unstable']}."]
     return "\n".join(lines)
