@@ -154,8 +154,8 @@ def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills
                                     rung_sim)
     assert need["dt_fraction"] == 8
     assert plan["dt-0.01"] == plan["dt-0.1"] == 8 and plan["dt-0.4"] == 3
-    # a reference that went bad in one fill (the paper's size at 1 Hz): nothing of its lever is
-    # certified, and the lever gets no more fills
+    # a reference that went bad in one fill at one case (the paper's size at 1 Hz): nothing of
+    # its lever is certified at that case and in the contrast, and the lever gets no more fills
     values = values_of(0.3, [0.0, -0.004, -0.001], 0.003, 8, rng)
     values["unstable"] = xr.zeros_like(values["Q"])
     values["unstable_cause"] = ("rung", np.array(["", "", ""]))
@@ -164,7 +164,10 @@ def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills
     values["unstable"].values[0, 1, 3] = 1.0
     values["Q"].values[0, 1, 3] = np.nan
     table = tradeoff_table(values, LEVERS)
-    assert set(certified_table(table).cheapest_rung.values.ravel()) == {"none"}
+    cert = certified_table(table).cheapest_rung
+    assert set(cert.sel(quantity=["Q D30mm_f1Hz", "kinetic_pressure D30mm_f1Hz",
+                                  "Q contrast D30mm_f0.3Hz / D30mm_f1Hz"]).values.ravel()) == {"none"}
+    assert str(cert.sel(quantity="Q D30mm_f0.3Hz", within=0.05).item()) == "dt_fraction=0.4"
     plan, need, _ = plan_replicates(values, LEVERS, {"Q": {"D30mm_f0.3Hz": 0.0001}}, 8, 10,
                                     100.0, rung_sim)
     assert need["dt_fraction"] == 8 and set(plan.values()) == {8}

@@ -396,19 +396,25 @@ NOT_SETTINGS = ("cg_width",)
 
 
 def _quantity_rows(table: xr.Dataset) -> list[tuple]:
+    """(label, error, half-width, cost, particle-steps, went bad) per quantity, over the rungs;
+    `went bad`: some run of the rung at the row's case(s) was recorded as unstable."""
+    bad = (table["unstable_runs"].values > 0 if "unstable_runs" in table
+           else np.zeros((table.sizes["rung"], table.sizes["case"]), bool))
+    cases = list(table.case.values)
     rows = []
     for q, _ in QUANTITIES:
-        for case in table.case.values:
+        for j, case in enumerate(cases):
             rows.append((f"{q} {case}", table[f"{q}_error"].sel(case=case).values,
                          table[f"{q}_error_ci95"].sel(case=case).values,
                          table["core_seconds"].sel(case=case).values
                          if "core_seconds" in table else np.full(table.sizes["rung"], np.nan),
-                         table["particle_steps"].sel(case=case).values))
+                         table["particle_steps"].sel(case=case).values, bad[:, j]))
     for c in table.contrast.values:
+        a, b = (cases.index(x) for x in str(c).split(" / "))
         rows.append((f"Q contrast {c}", table["contrast_error"].sel(contrast=c).values,
                      table["contrast_error_ci95"].sel(contrast=c).values,
                      np.nansum(table["core_seconds"].values, axis=1),
-                     np.nansum(table["particle_steps"].values, axis=1)))
+                     np.nansum(table["particle_steps"].values, axis=1), bad[:, a] | bad[:, b]))
     return rows
 
 
@@ -417,14 +423,14 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
     per case), each lever and each tolerance, the cheapest rung of that lever whose whole 95%
     interval of error lies within +-tolerance of the lever's reference; "none" where no rung
     does (then that lever's errors are not resolved that finely, or too large). A certified rung
-    is a statement about one lever with the others at the base."""
+    is a statement about one lever with the others at the base. A rung with a run recorded as
+    unstable at the quantity's case(s) is never certified, nor is any rung of its lever when the
+    lever's reference went bad there (pairing with the fills that survived would select them)."""
     rows = _quantity_rows(table)
     lever = table.lever.values
     levers = [lv for lv in dict.fromkeys(lever) if lv not in NOT_SETTINGS]
     reference = table.reference.values
     names = list(table.rung.values)
-    bad = (table["unstable_runs"].sum("case").values > 0 if "unstable_runs" in table
-           else np.zeros(len(names), bool))
     shape = (len(rows), len(levers), len(tolerances))
     best = np.full(shape, "none", dtype=object)
     value = np.full(shape, np.nan)
@@ -433,7 +439,7 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
     err = np.full(shape, np.nan)
     ci = np.full(shape, np.nan)
     ref_cost = np.full((len(rows), len(levers)), np.nan)
-    for a, (_label, e, h, cost, ps) in enumerate(rows):
+    for a, (_label, e, h, cost, ps, bad) in enumerate(rows):
         for m, lv in enumerate(levers):
             refs = [k for k in range(len(names)) if lever[k] == lv and reference[k]]
             if refs:
@@ -442,7 +448,8 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
                 continue
             for b, tol in enumerate(tolerances):
                 ok = [k for k in range(len(names)) if lever[k] == lv and not reference[k]
-                      and not bad[k] and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol and np.isfinite(cost[k])]
+                      and not bad[k] and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol
+                      and np.isfinite(cost[k])]
                 if not ok:
                     continue
                 k = min(ok, key=lambda k: cost[k])
@@ -506,7 +513,7 @@ def profile_table(certified: xr.Dataset) -> str:
             lines.append(f"| {q} | {lv} | " + " | ".join(cells)
                          + f" | {float(c.reference_core_seconds):.0f} core-s |")
     if certified.attrs.get("unstable"):
-        lines += ["", f"Went bad (recorded as unstable, never certified; a lever whose "
-                      f"reference went bad certifies none of its rungs): "
+        lines += ["", f"Went bad (recorded as unstable, never certified; where a lever's "
+                      f"reference went bad, none of its rungs is certified at that case): "
                       f"{certified.attrs['unstable']}."]
     return "\n".join(lines)
