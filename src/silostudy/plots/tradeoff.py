@@ -58,6 +58,17 @@ def error_vs_cost(table: xr.Dataset, path):
             for xi, v in zip(sel.core_seconds.isel(case=0).values[keep], sel.value.values[keep]):
                 ax.annotate(f"{v:g}", (xi, 0), fontsize=7, textcoords="offset points",
                             xytext=(2, -10))
+        title = _label(lever, table)
+        if "unstable_runs" in sel and kind != "cg_width":
+            bad = sel.unstable_runs.values.sum(axis=1)
+            cost = np.nanmean(sel.core_seconds.values, axis=1)
+            for xi, v, nb, ref in zip(cost, sel.value.values, bad, sel.reference.values):
+                if nb > 0 and np.isfinite(xi):
+                    ax.plot(xi, 0.0, "x", color="tab:red", ms=10, mew=2, zorder=5)
+                    ax.annotate(f"{v:g}: went bad in {int(nb)} runs", (xi, 0.0), fontsize=7,
+                                color="tab:red", textcoords="offset points", xytext=(4, 6))
+                if nb > 0 and ref:
+                    title += f"\nreference went bad in {int(nb)} runs: not certified there"
         ax.set_xscale("log")
         ax.xaxis.set_major_formatter(ScalarFormatter())
         ax.xaxis.set_minor_formatter(ScalarFormatter())
@@ -65,10 +76,10 @@ def error_vs_cost(table: xr.Dataset, path):
         ax.set_xlabel("cost: core-seconds per run (rung values annotated)" if kind != "cg_width"
                       else "width / grain radius (fields of the base runs)")
         ax.set_ylabel("error vs the reference rung (%)")
-        ax.set_title(_label(lever, table), fontsize=9)
+        ax.set_title(title, fontsize=9)
         ax.legend(fontsize=6, loc="best")
     for ax in axes.ravel()[len(levers):]:
         ax.set_axis_off()
     fig.suptitle("Speed-accuracy trade: paired errors (95% intervals) versus cost; grey bands: "
-                 "within 5%, 2%, 1%", fontsize=10)
+                 "within 5%, 2%, 1%; red x: a rung whose runs went bad (no error)", fontsize=10)
     return save(fig, path)
