@@ -37,7 +37,7 @@ from .material import hertz_collision_time
 from .plan import allocate
 from .reduce.intervals import NAN_ESTIMATE, Estimate, replicate_interval, stein_total
 from .scene import material_from
-from .silo.config import study_from_dict
+from .silo.config import case_label, study_from_dict
 
 #: levers that reuse the base simulation (no new runs)
 NO_SIMULATION = ("cg_width", "duration")
@@ -251,7 +251,7 @@ def run_values(entries: list[dict], levers: dict, cases: list[tuple[float, float
     return xr.Dataset(data_vars,
                       coords={"rung": names, "lever": ("rung", [lv for lv, _ in rungs]),
                               "value": ("rung", [v for _, v in rungs]),
-                              "case": [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in cases],
+                              "case": [case_label(D, f) for D, f in cases],
                               "case_D": ("case", [D for D, _ in cases]),
                               "case_f": ("case", [f for _, f in cases]),
                               "replicate": ("replicate", list(seeds))})
@@ -269,7 +269,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
     from .silo.unstable import problem_of
     from .validate import read_yaml
     rule = FlowingRule.of(flowrate)
-    labels = [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in cases]
+    labels = [case_label(D, f) for D, f in cases]
     have = {(s, c, r, w) for s, c, r, w in runs}
     entries = []
     for lever, value in rungs_of(levers):

@@ -3,7 +3,7 @@
 import copy
 import os
 
-from silostudy.silo.config import study_from_dict
+from silostudy.silo.config import case_label, study_from_dict
 from silostudy.validate import ConfigError
 
 CROOT = f"results/{config['study']}"
@@ -39,12 +39,8 @@ except ConfigError as exc:
 FILL_OF = {name: s.physics_hash() for name, s in CSTUDIES.items()}
 
 
-def label(D, f):
-    return f"D{D * 1e3:g}mm_f{f:g}Hz"
-
-
-CASES = [label(D, f) for D in CASES_D for f in CASES_F]
-SENS_CASE = label(*map(float, SENS["case"]))
+CASES = [case_label(D, f) for D in CASES_D for f in CASES_F]
+SENS_CASE = case_label(*map(float, SENS["case"]))
 
 
 def silostudy_run(name, case, seed):

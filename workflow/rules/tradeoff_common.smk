@@ -4,7 +4,7 @@ import os
 
 import yaml
 
-from silostudy.silo.config import study_from_dict
+from silostudy.silo.config import case_label, study_from_dict
 from silostudy.tradeoff import kind_of, rungs_of, simulations
 from silostudy.validate import ConfigError
 
@@ -30,7 +30,7 @@ except ConfigError as exc:
     raise WorkflowError(f"invalid trade-study config: {exc}")
 
 CASES = [(float(D), float(f)) for D, f in config["cases"]]
-CASE_LABELS = [f"D{D * 1e3:g}mm_f{f:g}Hz" for D, f in CASES]
+CASE_LABELS = [case_label(D, f) for D, f in CASES]
 for _q, _per_case in TARGETS.items():
     for _case in _per_case:
         if _case not in CASE_LABELS:

@@ -10,6 +10,7 @@ from silostudy.plots.crosscheck import crosscheck_figure
 from silostudy.provenance import for_rule
 from silostudy.reduce.crosscheck import crosscheck_markdown, crosscheck_table, sensitivity_table
 from silostudy.reduce.intervals import FlowingRule
+from silostudy.silo.config import case_label
 
 sys.stderr = open(snakemake.log[0], "w")
 p = snakemake.params
@@ -25,8 +26,8 @@ table = crosscheck_table(baseline, liggghts, rule)
 
 
 def of_case(runs):
-    return [r for r in runs if f"D{r.attrs['orifice_diameter'] * 1e3:g}mm_f"
-            f"{r.attrs['rotation_frequency']:g}Hz" == p.sensitivity_case]
+    return [r for r in runs if case_label(r.attrs["orifice_diameter"],
+                                          r.attrs["rotation_frequency"]) == p.sensitivity_case]
 
 
 sens = sensitivity_table(of_case(baseline), variants, rule, of_case(liggghts))

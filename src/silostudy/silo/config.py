@@ -18,6 +18,12 @@ G = 9.81
 FILL_SPEED = 0.2
 
 
+def case_label(diameter: float, frequency: float) -> str:
+    """The name of a discharge case in paths and tables: orifice D (m), bottom f (Hz) ->
+    'D30mm_f0.3Hz'."""
+    return f"D{diameter * 1e3:g}mm_f{frequency:g}Hz"
+
+
 @dataclass(frozen=True)
 class Study:
     """A validated study config with every default filled in (SI units)."""
