@@ -10,7 +10,8 @@ The two codes take turns for --rounds rounds and each keeps its best round (the 
 given per round, with a 95% t interval over rounds), so a slow spell of
 the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
-time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin).
+time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin); --discharge-skins the same for
+the discharge scene, whose fast grains below the orifice trigger a rebuild every ~20 steps.
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -67,16 +69,27 @@ def silostudy_rate(study, filled, steps: int, threads: int, skin: float | None =
     return best_rate(e, steps)
 
 
-def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000) -> float:
+def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
+                   skin: float | None = None) -> float:
     """silostudy on the same bed with the 30 mm orifice open and the bottom at 1 Hz (the
     `silostudy bench --scene discharge` scene), timed after `develop` steps of flow."""
     import numba
     numba.set_num_threads(threads)
+    if skin is not None:
+        study = study_from_dict(bench_study(len(filled.position), skin))
     e = silo_engine(study, filled.position.values, filled.velocity.values,
                 filled.angular_velocity.values,
                 silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0), sink_z=-3 * study.diameter)
     e.run(develop)
-    return best_rate(e, steps)
+    step0, rebuilds0, seconds0, t0 = e.step_count, e.rebuilds, e.rebuild_seconds, time.perf_counter()
+    rate = best_rate(e, steps)
+    REBUILDS[skin] = {"steps_per_rebuild": (e.step_count - step0) / max(1, e.rebuilds - rebuilds0),
+                      "rebuild_share": (e.rebuild_seconds - seconds0) / (time.perf_counter() - t0)}
+    return rate
+
+
+#: the last discharge timing's neighbour-list rebuilds, per skin (None: the study's 0.1)
+REBUILDS: dict = {}
 
 
 def main() -> None:
@@ -85,9 +98,12 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--skins", default="0.1", help="silostudy skins in grain diameters")
+    ap.add_argument("--discharge-skins", default="",
+                    help="also time the discharge scene serially at these skins (comma list)")
     ap.add_argument("--out", default=None, help="write the figures as JSON here")
     a = ap.parse_args()
     skins = [float(x) for x in a.skins.split(",")]
+    discharge_skins = [float(x) for x in a.discharge_skins.split(",") if x]
     study = study_from_dict(bench_study(a.particles))
     best: dict[str, float] = {}
     rounds: list[dict[str, float]] = []
@@ -109,6 +125,9 @@ def main() -> None:
             keep("silostudy_serial", rounds[-1][f"silostudy_serial_skin{skins[0]:g}"])
             keep("silostudy_2_threads", silostudy_rate(study, filled, a.steps, 2, skins[0]))
             keep("silostudy_discharge_serial", discharge_rate(study, filled, a.steps, 1))
+            for skin in discharge_skins:
+                keep(f"silostudy_discharge_serial_skin{skin:g}",
+                     discharge_rate(study, filled, a.steps, 1, skin=skin))
             print(json.dumps(rounds[-1]), flush=True)
     lig = best["liggghts_serial"]
     ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
@@ -124,6 +143,14 @@ def main() -> None:
         out[f"{k}_per_round_ci95"] = est.half_width
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
+    for skin in discharge_skins:     # per round against the settled bed at the first skin
+        est = replicate_interval([r[f"silostudy_discharge_serial_skin{skin:g}"]
+                                  / r["silostudy_serial"] for r in rounds])
+        out[f"discharge_over_settled_skin{skin:g}_per_round"] = est.value
+        out[f"discharge_over_settled_skin{skin:g}_per_round_ci95"] = est.half_width
+    for skin, stats in REBUILDS.items():
+        for k, v in stats.items():
+            out[f"discharge_{k}" + ("" if skin is None else f"_skin{skin:g}")] = v
     print_and_save(out, a.out)
 
 
