@@ -23,7 +23,7 @@ cases:                       # [D (m), f (Hz)]: a small orifice, a large one at 
   - [0.017, 0.3]
   - [0.030, 0.3]
   - [0.030, 1.0]
-replicates: {pilot: 3, max: 10, budget_core_hours: 4.5}
+replicates: {pilot: 3, max: 10, budget_core_hours: 6.5}
 targets:                     # 95% half-width of the paired error to reach, per quantity and case
   Q: {D17mm_f0.3Hz: 0.05, D30mm_f0.3Hz: 0.015}
   kinetic_pressure: {D30mm_f0.3Hz: 0.05}

@@ -449,10 +449,11 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
             for b, tol in enumerate(tolerances):
                 ok = [k for k in range(len(names)) if lever[k] == lv and not reference[k]
                       and not bad[k] and np.isfinite(h[k]) and abs(e[k]) + h[k] <= tol
-                      and np.isfinite(cost[k])]
+                      and np.isfinite(ps[k])]
                 if not ok:
                     continue
-                k = min(ok, key=lambda k: cost[k])
+                # cheapest by particle-steps: the machine's core-seconds wander with its load
+                k = min(ok, key=lambda k: (ps[k], cost[k]))
                 best[a, m, b], value[a, m, b] = names[k], float(table.value.values[k])
                 cost_s[a, m, b], steps[a, m, b] = cost[k], ps[k]
                 err[a, m, b], ci[a, m, b] = e[k], h[k]

@@ -2,6 +2,8 @@
 one panel per lever, with 95% intervals."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
@@ -13,14 +15,31 @@ LABELS = {"youngs_modulus": "Young's modulus Y (Pa), dt / t_c kept",
           "cg_width": "coarse-graining width / grain radius"}
 
 
+#: the widest error axis (%) of a lever's panel
+CLIP = 30.0
+
+
 def _label(lever: str, table: xr.Dataset) -> str:
     text = LABELS.get(table.attrs.get(f"kind_{lever}", lever), lever)
     e = table.attrs.get(f"restitution_{lever}")
     return text + (f", e = {e}" if e is not None else "")
 
 
+def _steps_or_estimate(sel: xr.Dataset) -> np.ndarray:
+    """Particle-steps per run of each rung; for a rung whose runs all went bad (no count), its
+    measured core-seconds at the rate of the lever's other rungs (where to draw its mark)."""
+    with warnings.catch_warnings():          # a rung with no finite value: NaN, said here
+        warnings.simplefilter("ignore", RuntimeWarning)
+        steps = np.nanmean(sel.particle_steps.values, axis=1)
+        secs = np.nanmean(sel.core_seconds.values, axis=1)
+    ok = np.isfinite(steps) & np.isfinite(secs) & (secs > 0)
+    rate = float(np.median(steps[ok] / secs[ok])) if ok.any() else np.nan
+    return np.where(np.isfinite(steps), steps, secs * rate)
+
+
 def error_vs_cost(table: xr.Dataset, path):
-    """Signed paired errors (%) with their 95% intervals against the core-seconds of a run (log),
+    """Signed paired errors (%) with their 95% intervals against the particle-steps of a run (log;
+    the machine's core-seconds wander with its load, the steps do not),
     the bands of the certified tolerances 1, 2, 5% shaded. The CG-width panel shows the field
     quantities against the width (one simulation)."""
     from matplotlib.ticker import ScalarFormatter
@@ -40,40 +59,52 @@ def error_vs_cost(table: xr.Dataset, path):
                                        "orifice_velocity_z_mean") for c in cases[-1:]]
         else:
             series = [("Q", c) for c in cases] + [("kinetic_pressure", cases[-1])]
+        centres = []
         for k, (name, case) in enumerate(series):
             x = (sel.value.values if kind == "cg_width"
-                 else sel.core_seconds.sel(case=case).values)[keep]
+                 else sel.particle_steps.sel(case=case).values)[keep]
             y = 100 * sel[f"{name}_error"].sel(case=case).values[keep]
+            centres.extend(y[np.isfinite(y)])
             e = 100 * sel[f"{name}_error_ci95"].sel(case=case).values[keep]
             ax.errorbar(x * (1 + 0.03 * k), y, yerr=np.where(np.isfinite(e), e, 0.0),
                         fmt="os^v<>"[k % 6] + "-", capsize=2,
                         label=f"{name.replace('_mean', '')} {case}")
         if kind not in ("cg_width",):
             for c in sel.contrast.values:
-                x = np.nansum(sel.core_seconds.values, axis=1)[keep]
+                x = np.nansum(sel.particle_steps.values, axis=1)[keep]
                 y = 100 * sel.contrast_error.sel(contrast=c).values[keep]
                 e = 100 * sel.contrast_error_ci95.sel(contrast=c).values[keep]
                 ax.errorbar(x, y, yerr=np.where(np.isfinite(e), e, 0.0), fmt="D:", capsize=2,
                             color="k", label=f"contrast {c} (difference; cost of both runs)")
-            for xi, v in zip(sel.core_seconds.isel(case=0).values[keep], sel.value.values[keep]):
+                centres.extend(y[np.isfinite(y)])
+            for xi, v in zip(sel.particle_steps.isel(case=0).values[keep], sel.value.values[keep]):
                 ax.annotate(f"{v:g}", (xi, 0), fontsize=7, textcoords="offset points",
                             xytext=(2, -10))
         title = _label(lever, table)
         if "unstable_runs" in sel and kind != "cg_width":
             bad = sel.unstable_runs.values.sum(axis=1)
-            cost = np.nanmean(sel.core_seconds.values, axis=1)
+            cost = _steps_or_estimate(sel)
             for xi, v, nb, ref in zip(cost, sel.value.values, bad, sel.reference.values):
                 if nb > 0 and np.isfinite(xi):
                     ax.plot(xi, 0.0, "x", color="tab:red", ms=10, mew=2, zorder=5)
                     ax.annotate(f"{v:g}: went bad in {int(nb)} runs", (xi, 0.0), fontsize=7,
-                                color="tab:red", textcoords="offset points", xytext=(4, 6))
+                                color="tab:red", textcoords="offset points", xytext=(0, 8),
+                                ha="center")
                 if nb > 0 and ref:
                     title += f"\nreference went bad in {int(nb)} runs: not certified there"
+        if kind != "cg_width":
+            # the small orifice's intervals (+-50-150% with a few fills) would flatten the rest:
+            # the axis spans the central values, longer bars run off it (said in the panel)
+            lim = min(CLIP, max(10.0, 1.5 * max(np.abs(centres), default=0.0)))
+            ax.set_ylim(-lim, lim)
+            ax.text(0.99, 0.02, f"axis cut at +-{lim:.0f}%: longer bars run off", fontsize=6,
+                    ha="right", va="bottom", transform=ax.transAxes, color="0.3")
         ax.set_xscale("log")
-        ax.xaxis.set_major_formatter(ScalarFormatter())
-        ax.xaxis.set_minor_formatter(ScalarFormatter())
+        if kind == "cg_width":
+            ax.xaxis.set_major_formatter(ScalarFormatter())
+            ax.xaxis.set_minor_formatter(ScalarFormatter())
         ax.tick_params(axis="x", which="minor", labelsize=6)
-        ax.set_xlabel("cost: core-seconds per run (rung values annotated)" if kind != "cg_width"
+        ax.set_xlabel("cost: particle-steps per run (rung values annotated)" if kind != "cg_width"
                       else "width / grain radius (fields of the base runs)")
         ax.set_ylabel("error vs the reference rung (%)")
         ax.set_title(title, fontsize=9)
