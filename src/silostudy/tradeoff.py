@@ -496,14 +496,19 @@ def unstable_text(table: xr.Dataset) -> str:
 
 def profile_table(certified: xr.Dataset) -> str:
     """The README's 'which setting for which question' table, from certified.nc (markdown): per
-    quantity and lever, the cheapest certified rung at each tolerance with its error and cost
-    (a run at the reference costs the last column)."""
+    quantity and lever with a certified rung, the cheapest at each tolerance with its error and
+    cost (a run at the reference costs the last column); then, per quantity, the levers with no
+    rung certified even within the widest tolerance."""
     tols = [f"{t:.0%}" for t in certified.within.values]
     lines = ["| quantity | lever | " + " | ".join(f"within {t}" for t in tols)
              + " | reference run |", "|---|---|" + "---|" * len(tols) + "---|"]
+    uncertified: dict[str, list[str]] = {}
     for q in certified.quantity.values:
         for lv in certified.lever.values:
             c = certified.sel(quantity=q, lever=lv)
+            if set(c.cheapest_rung.values.tolist()) == {"none"}:
+                uncertified.setdefault(str(q), []).append(str(lv))
+                continue
             cells = []
             for t in certified.within.values:
                 ct = c.sel(within=t)
@@ -513,6 +518,12 @@ def profile_table(certified: xr.Dataset) -> str:
                              f"{float(ct.error_ci95):.1%}, {float(ct.core_seconds):.0f} core-s)")
             lines.append(f"| {q} | {lv} | " + " | ".join(cells)
                          + f" | {float(c.reference_core_seconds):.0f} core-s |")
+    if uncertified:
+        n_levers = certified.sizes["lever"]
+        widest = tols[-1]
+        lines += ["", f"No rung certified within {widest}: " + "; ".join(
+            f"{q} ({'any lever' if len(lv) == n_levers else ', '.join(lv)})"
+            for q, lv in uncertified.items()) + "."]
     if certified.attrs.get("unstable"):
         lines += ["", f"Went bad (recorded as unstable, never certified; where a lever's "
                       f"reference went bad, none of its rungs is certified at that case): "
