@@ -89,3 +89,11 @@ def test_status_names_done_running_failed_and_missing(smoke_study, tmp_path, cap
     assert "5 done, 1 running (checkpoint present), 1 failed, 1 missing" in out
     assert "FAILED" in out and "overlap of 6%" in out
     assert "core-hours" in out
+
+
+def test_status_of_a_folder_without_sweep_runs_says_so(tmp_path, capsys):
+    """A trade-study folder (runs under sims/) is not read as an empty sweep."""
+    from silostudy.cli import main
+    (tmp_path / "tradeoff" / "sims").mkdir(parents=True)
+    assert main(["status", str(tmp_path / "tradeoff")]) == 2
+    assert "no sweep runs at" in capsys.readouterr().err

@@ -83,6 +83,10 @@ def study_status(path: str | Path, config: str | Path | None = None) -> StudySta
     from .cost import run_core_seconds
     from .silo.config import load_study
     root = Path(path)
+    if config is None and not (root / "runs").is_dir():
+        raise ConfigError(f"no sweep runs at {root}: expected its runs/ folder (a trade study "
+                          "or a cross-check keeps its runs elsewhere: read its tables, e.g. "
+                          "tradeoff.nc or crosscheck.nc)")
     st = StudyStatus(root)
     expected: set[tuple[str, str, int]] = set()
     per_run = 0.0
