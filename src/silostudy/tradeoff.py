@@ -195,7 +195,7 @@ def tradeoff_table(values: xr.Dataset, levers: dict, targets: dict | None = None
                                             "contrasts Q(a)/Q(b) - 1 from the reference's"})
     for k in ("particle_steps", "core_seconds", "dt_over_tc", "max_overlap_over_d"):
         if k in values:
-            ds[k] = (dims, _mean_over_replicates(values[k].values),
+            ds[k] = (dims, finite_mean(values[k].values),
                      {"units": "1" if k != "core_seconds" else "s"})
     ds["replicates"] = (dims, np.isfinite(values["Q"].values).sum(axis=2).astype(float),
                         {"units": "1"})
@@ -215,10 +215,11 @@ def tradeoff_table(values: xr.Dataset, levers: dict, targets: dict | None = None
     return ds
 
 
-def _mean_over_replicates(x: np.ndarray) -> np.ndarray:
-    """Mean over the last axis of the finite values; NaN where there are none."""
-    n = np.isfinite(x).sum(axis=-1)
-    total = np.where(np.isfinite(x), x, 0.0).sum(axis=-1)
+def finite_mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Mean over `axis` of the finite values; NaN where there are none (no warning: a rung
+    whose runs all went bad has none)."""
+    n = np.isfinite(x).sum(axis=axis)
+    total = np.where(np.isfinite(x), x, 0.0).sum(axis=axis)
     return np.where(n > 0, total / np.maximum(n, 1), np.nan)
 
 
@@ -243,9 +244,8 @@ def run_values(entries: list[dict], levers: dict, cases: list[tuple[float, float
         if e.get("problem") and not cause[i]:
             cause[i] = e["problem"]
     data_vars = {k: (("rung", "case", "replicate"), v) for k, v in data.items()}
-    data_vars["unstable"] = (("rung", "case", "replicate"), data["unstable"],
-                             {"long_name": "1 where the run went bad and was recorded as "
-                                           "unstable (its values NaN), 0 where it ran"})
+    data_vars["unstable"] += ({"long_name": "1 where the run went bad and was recorded as "
+                                            "unstable (its values NaN), 0 where it ran"},)
     data_vars["unstable_cause"] = (("rung",), cause.astype(str),
                                    {"long_name": "the first unstable run's cause"})
     return xr.Dataset(data_vars,
@@ -319,9 +319,12 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
 
 
 # -------------------------------------------------------------------------------- the plan
-def went_bad(values: xr.Dataset, rung: str) -> bool:
-    """Whether any run of `rung` was recorded as unstable."""
-    return "unstable" in values and bool(np.nansum(values["unstable"].sel(rung=rung).values) > 0)
+def bad_rungs(values: xr.Dataset) -> set[str]:
+    """The rungs with a run recorded as unstable."""
+    if "unstable" not in values:
+        return set()
+    bad = np.nansum(values["unstable"].values, axis=(1, 2)) > 0
+    return {str(r) for r, b in zip(values.rung.values, bad) if b}
 
 
 def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
@@ -330,17 +333,18 @@ def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     pilot's paired errors; the largest need over the lever's rungs, cases and quantities).
     targets: {"Q": {case label: h}, "kinetic_pressure": {case label: h}}."""
     need = {}
+    bad = bad_rungs(values)
     for lever, spec in levers.items():
         if kind_of(lever, spec) in NO_SIMULATION:
             continue
         ref = f"{lever}={float(spec['reference']):g}"
         n = pilot
-        if went_bad(values, ref):     # nothing of this lever can be certified: no more fills
+        if ref in bad:                # nothing of this lever can be certified: no more fills
             need[lever] = pilot
             continue
         for v in spec["rungs"]:
             rung = f"{lever}={float(v):g}"
-            if rung == ref or went_bad(values, rung):
+            if rung == ref or rung in bad:
                 continue                 # more fills cannot certify a rung that went bad
             for q, per_case in targets.items():
                 for case, h in per_case.items():
@@ -362,16 +366,17 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     """({simulation: replicates}, {lever: needed}, planned core-seconds). One more replicate of
     a lever runs every simulation of its rungs once more (its cost is the pilot's mean per run)."""
     need = lever_needs(values, levers, targets, pilot, max_replicates)
-    per_run = np.nanmean(values["core_seconds"].values, axis=2)      # (rung, case)
+    per_run = finite_mean(values["core_seconds"].values, axis=2)      # (rung, case)
     names = list(values.rung.values)
     sim_cost: dict[str, float] = {}
     for (lever, value), sim in rung_sim.items():
         c = float(np.nansum(per_run[names.index(f"{lever}={value:g}")]))
         sim_cost[sim] = c
     spent = float(np.nansum(values["core_seconds"].values))
+    bad = bad_rungs(values)
     sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]
-                           if not went_bad(values, f"{lv}={float(v):g}")
-                           and not went_bad(values, f"{lv}={float(spec['reference']):g}")})
+                           if not {f"{lv}={float(v):g}", f"{lv}={float(spec['reference']):g}"}
+                           & bad})
                for lv, spec in levers.items() if kind_of(lv, spec) not in NO_SIMULATION}
     have: dict[str, int] = {sim: pilot for sim in sim_cost}
 

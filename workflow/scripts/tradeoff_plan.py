@@ -3,7 +3,7 @@ import sys
 
 import yaml
 
-from silostudy.tradeoff import plan_replicates, read_entries, run_values, went_bad
+from silostudy.tradeoff import bad_rungs, plan_replicates, read_entries, run_values
 
 sys.stderr = log = open(snakemake.log[0], "w")
 p = snakemake.params
@@ -19,13 +19,14 @@ with open(snakemake.output[0], "w") as fh:
 print(f"replicates needed per lever (Stein, capped at {p.replicates['max']}): {need}", file=log)
 print(f"planned per simulation: {plan}", file=log)
 print(f"planned cost {cost / 3600:.3g} of {p.replicates['budget_core_hours']} core-hours", file=log)
+bad = bad_rungs(values)
 for lever, n in need.items():
     rungs = [f"{lever}={float(v):g}" for v in levers[lever]["rungs"]]
     for rung in rungs:
-        if went_bad(values, rung):
+        if rung in bad:
             print(f"rung {rung} went bad (recorded as unstable, no more fills): "
                   f"{values.unstable_cause.sel(rung=rung).item()}", file=log)
-    got = min((plan[p.rung_sim[r]] for r in rungs if not went_bad(values, r)), default=n)
+    got = min((plan[p.rung_sim[r]] for r in rungs if r not in bad), default=n)
     if got < n:
         print(f"lever {lever}: CUT SHORT by the budget: {got} of the {n} replicates its targets "
               "need", file=log)

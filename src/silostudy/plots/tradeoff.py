@@ -2,11 +2,10 @@
 one panel per lever, with 95% intervals."""
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import xarray as xr
 
+from ..tradeoff import finite_mean
 from .style import plt, save
 
 LABELS = {"youngs_modulus": "Young's modulus Y (Pa), dt / t_c kept",
@@ -28,10 +27,8 @@ def _label(lever: str, table: xr.Dataset) -> str:
 def _steps_or_estimate(sel: xr.Dataset) -> np.ndarray:
     """Particle-steps per run of each rung; for a rung whose runs all went bad (no count), its
     measured core-seconds at the rate of the lever's other rungs (where to draw its mark)."""
-    with warnings.catch_warnings():          # a rung with no finite value: NaN, said here
-        warnings.simplefilter("ignore", RuntimeWarning)
-        steps = np.nanmean(sel.particle_steps.values, axis=1)
-        secs = np.nanmean(sel.core_seconds.values, axis=1)
+    steps = finite_mean(sel.particle_steps.values, axis=1)
+    secs = finite_mean(sel.core_seconds.values, axis=1)
     ok = np.isfinite(steps) & np.isfinite(secs) & (secs > 0)
     rate = float(np.median(steps[ok] / secs[ok])) if ok.any() else np.nan
     return np.where(np.isfinite(steps), steps, secs * rate)
