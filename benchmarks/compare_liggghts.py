@@ -11,7 +11,8 @@ given per round, with a 95% t interval over rounds), so a slow spell of
 the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin); --discharge-skins the same for
-the discharge scene, whose fast grains below the orifice trigger a rebuild every ~20 steps.
+the discharge scene, whose fast grains below the orifice trigger a rebuild every ~50 steps
+(every ~20 at the studies' dt = 2e-5 s).
 """
 from __future__ import annotations
 
@@ -70,9 +71,10 @@ def silostudy_rate(study, filled, steps: int, threads: int, skin: float | None =
 
 
 def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
-                   skin: float | None = None) -> float:
+                   skin: float | None = None) -> tuple[float, dict]:
     """silostudy on the same bed with the 30 mm orifice open and the bottom at 1 Hz (the
-    `silostudy bench --scene discharge` scene), timed after `develop` steps of flow."""
+    `silostudy bench --scene discharge` scene), timed after `develop` steps of flow: (rate,
+    {steps_per_rebuild, rebuild_share} of the timed steps)."""
     import numba
     numba.set_num_threads(threads)
     if skin is not None:
@@ -83,13 +85,8 @@ def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
     e.run(develop)
     step0, rebuilds0, seconds0, t0 = e.step_count, e.rebuilds, e.rebuild_seconds, time.perf_counter()
     rate = best_rate(e, steps)
-    REBUILDS[skin] = {"steps_per_rebuild": (e.step_count - step0) / max(1, e.rebuilds - rebuilds0),
-                      "rebuild_share": (e.rebuild_seconds - seconds0) / (time.perf_counter() - t0)}
-    return rate
-
-
-#: the last discharge timing's neighbour-list rebuilds, per skin (None: the study's 0.1)
-REBUILDS: dict = {}
+    return rate, {"steps_per_rebuild": (e.step_count - step0) / max(1, e.rebuilds - rebuilds0),
+                  "rebuild_share": (e.rebuild_seconds - seconds0) / (time.perf_counter() - t0)}
 
 
 def main() -> None:
@@ -107,6 +104,7 @@ def main() -> None:
     study = study_from_dict(bench_study(a.particles))
     best: dict[str, float] = {}
     rounds: list[dict[str, float]] = []
+    rebuilds: dict = {}      # the last round's discharge rebuilds, per skin (None: the study's)
 
     def keep(name, rate):
         best[name] = max(best.get(name, 0.0), rate)
@@ -124,10 +122,10 @@ def main() -> None:
                 keep(f"silostudy_serial_skin{skin:g}", silostudy_rate(study, filled, a.steps, 1, skin))
             keep("silostudy_serial", rounds[-1][f"silostudy_serial_skin{skins[0]:g}"])
             keep("silostudy_2_threads", silostudy_rate(study, filled, a.steps, 2, skins[0]))
-            keep("silostudy_discharge_serial", discharge_rate(study, filled, a.steps, 1))
-            for skin in discharge_skins:
-                keep(f"silostudy_discharge_serial_skin{skin:g}",
-                     discharge_rate(study, filled, a.steps, 1, skin=skin))
+            for skin in [None] + discharge_skins:
+                rate, rebuilds[skin] = discharge_rate(study, filled, a.steps, 1, skin=skin)
+                keep("silostudy_discharge_serial" + ("" if skin is None else f"_skin{skin:g}"),
+                     rate)
             print(json.dumps(rounds[-1]), flush=True)
     lig = best["liggghts_serial"]
     ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
@@ -148,7 +146,7 @@ def main() -> None:
                                   / r["silostudy_serial"] for r in rounds])
         out[f"discharge_over_settled_skin{skin:g}_per_round"] = est.value
         out[f"discharge_over_settled_skin{skin:g}_per_round_ci95"] = est.half_width
-    for skin, stats in REBUILDS.items():
+    for skin, stats in rebuilds.items():
         for k, v in stats.items():
             out[f"discharge_{k}" + ("" if skin is None else f"_skin{skin:g}")] = v
     print_and_save(out, a.out)
