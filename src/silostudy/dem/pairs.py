@@ -7,97 +7,187 @@ afterwards: no two threads write the same memory, and a run is deterministic for
 count (different counts agree to round-off).
 Torques use the branch length a = r - overlap/2 to the contact point in the middle of the overlap.
 
-Measured (README, "Speed"): a contact costs ~45 ns, of which the law is 10 ns scalar and 5 ns
-when 256 contacts are gathered into columns and evaluated by one vectorised loop; the gathering
-and scattering cost more than that saves (50-70 ns per contact), so the loop stays row by row.
+A block runs in three passes over batches of whole rows (BATCH contacts or more):
+  1. gather (scalar, without a branch on whether a pair touches): every pair's normal, overlap,
+     branch lengths, relative velocity at the contact point and spring go to the next free place
+     of the columns (one row of `cols` a quantity, index constants below), which only a pair
+     that touches keeps; the list's springs are zeroed (a pair that parted keeps the zero);
+  2. the contact law (silostudy.dem.contact.hertz_mindlin) over the columns, one loop that LLVM
+     vectorises (4 contacts per AVX2 instruction; it turns the law's branches into selects);
+  3. scatter (scalar): the springs back to the list, force and torque onto j, row sums onto i,
+     in the same order as a row-by-row loop.
+The same operations in the same order as the row-by-row loop with the law inlined that this
+replaced: the results are bit-identical to it (benchmarks/bit_identity.py --base 4017858).
+Measured (settled bed of 4000 grains, one thread, the pass alone): ~33 ns per contact against
+~49 for the row-by-row loop, of which the gather takes ~16, the law ~6, the scatter ~10. What
+did not pay: the branch on whether a pair touches (mispredicted for a third of the pairs: +7
+ns), the contact's geometry or its torques inside the vectorised loop (with more columns LLVM's
+run-time alias checks between them grow past its limit and the loop stays scalar; a flat array
+with constant column offsets vectorises but ran ~4 ns slower), and a law rewritten without
+branches (1.6 ns faster here, slower for the walls, and not bit-identical).
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .jit import kernel
 
 from .contact import elastic_energy, hertz_mindlin
+
+#: contacts per batch (at least: a batch holds whole rows)
+BATCH = 256
+# the columns of a batch: inputs of the law ...
+NX, NY, NZ, OVERLAP, R_EFF, M_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z = range(12)
+# ... its outputs ...
+FX, FY, FZ, NEW_XI_X, NEW_XI_Y, NEW_XI_Z, DISSIPATED = range(12, 19)
+# ... and the branch lengths a_i, a_j (m)
+ARM_I, ARM_J = range(19, 21)
+COLUMNS = 21
+
+
+@kernel()
+def contact_law(m, c, dt, track, cols):
+    """The law over the first m contacts of the columns: forces, new springs and dissipation
+    (vectorised)."""
+    for q in range(m):
+        fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
+            c, cols[NX, q], cols[NY, q], cols[NZ, q], cols[OVERLAP, q], cols[R_EFF, q],
+            cols[M_EFF, q], cols[VX, q], cols[VY, q], cols[VZ, q], cols[XI_X, q],
+            cols[XI_Y, q], cols[XI_Z, q], dt, track)
+        cols[FX, q] = fx
+        cols[FY, q] = fy
+        cols[FZ, q] = fz
+        cols[NEW_XI_X, q] = hx
+        cols[NEW_XI_Y, q] = hy
+        cols[NEW_XI_Z, q] = hz
+        cols[DISSIPATED, q] = d
 
 
 @kernel()
 def pair_block(lo, hi, g, p, c, run, acc):
     """Grain-grain contacts of rows lo..hi-1 of the half list: force and torque of both grains
     (Newton's third law) into `acc` (n, 6), the springs updated, and with run.store the force on
-    i and overlap/2 per pair kept. Returns the rows' dissipation, added to g.dissipated per row
-    with run.track. With run.mono_r_eff > 0 all grains are alike and the reduced radius and mass
+    i and overlap/2 per pair kept. With run.track each row's dissipation is added to
+    g.dissipated. With run.mono_r_eff > 0 all grains are alike and the reduced radius and mass
     are these constants (two divisions less per contact)."""
+    row_start = p.row_start
+    widest = 0
+    for i in range(lo, hi):
+        widest = max(widest, row_start[i + 1] - row_start[i])
+    size = max(BATCH, widest)
+    cols = np.empty((COLUMNS, size))
+    pair = np.empty(size, dtype=np.int64)     # the contact's place in the list (k)
+    first = lo
+    while first < hi:
+        last = first
+        m = 0
+        while last < hi and m + row_start[last + 1] - row_start[last] <= size:
+            m = gather_rows(last, g, p, run, cols, pair, m)
+            last += 1
+        contact_law(m, c, run.dt, run.track, cols)
+        scatter_rows(first, last, m, g, p, run, cols, pair, acc)
+        first = last
+
+
+@kernel(inline="always")
+def gather_rows(i, g, p, run, cols, pair, m):
+    """Row i's pairs into the columns from place m on, the ones that touch kept; returns the next
+    free place."""
     pos = g.pos
     vpred = g.vpred
     wpred = g.wpred
     radius = g.radius
-    mass = g.mass
-    row_start = p.row_start
     partner = p.partner
     pair_xi = p.xi
-    store = run.store
-    track = run.track
-    dt = run.dt
-    mono_r_eff = run.mono_r_eff
-    mono_m_eff = run.mono_m_eff
-    for i in range(lo, hi):
-        xi_ = pos[i, 0]
-        yi_ = pos[i, 1]
-        zi_ = pos[i, 2]
-        ri = radius[i]
-        mi = mass[i]
-        diss = 0.0
+    xi_ = pos[i, 0]
+    yi_ = pos[i, 1]
+    zi_ = pos[i, 2]
+    ri = radius[i]
+    mi = g.mass[i]
+    for k in range(p.row_start[i], p.row_start[i + 1]):
+        j = partner[k]
+        rj = radius[j]
+        dx = xi_ - pos[j, 0]
+        dy = yi_ - pos[j, 1]
+        dz = zi_ - pos[j, 2]
+        dist2 = dx * dx + dy * dy + dz * dz
+        reach = ri + rj
+        touch = not dist2 >= reach * reach      # (a NaN touches: the watchdog sees it)
+        cols[XI_X, m] = pair_xi[k, 0]
+        cols[XI_Y, m] = pair_xi[k, 1]
+        cols[XI_Z, m] = pair_xi[k, 2]
+        pair_xi[k, 0] = 0.0
+        pair_xi[k, 1] = 0.0
+        pair_xi[k, 2] = 0.0
+        if run.store:
+            p.half[k] = -1.0
+        dist = math.sqrt(dist2)
+        inv = 1.0 / dist
+        nx = dx * inv
+        ny = dy * inv
+        nz = dz * inv
+        overlap = reach - dist
+        half = 0.5 * overlap
+        ai = ri - half
+        aj = rj - half
+        # velocity of i relative to j at the contact point: b_i = -a_i n, b_j = a_j n
+        wx = ai * wpred[i, 0] + aj * wpred[j, 0]
+        wy = ai * wpred[i, 1] + aj * wpred[j, 1]
+        wz = ai * wpred[i, 2] + aj * wpred[j, 2]
+        cols[VX, m] = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
+        cols[VY, m] = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
+        cols[VZ, m] = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
+        if run.mono_r_eff > 0.0:
+            cols[R_EFF, m] = run.mono_r_eff
+            cols[M_EFF, m] = run.mono_m_eff
+        else:
+            mj = g.mass[j]
+            cols[R_EFF, m] = ri * rj / reach
+            cols[M_EFF, m] = mi * mj / (mi + mj)
+        cols[NX, m] = nx
+        cols[NY, m] = ny
+        cols[NZ, m] = nz
+        cols[OVERLAP, m] = overlap
+        cols[ARM_I, m] = ai
+        cols[ARM_J, m] = aj
+        pair[m] = k
+        m += 1 if touch else 0
+    return m
+
+
+@kernel(inline="always")
+def scatter_rows(first, last, m, g, p, run, cols, pair, acc):
+    """The forces of rows first..last-1 (the m contacts in the columns, in row order) onto both
+    grains."""
+    pair_xi = p.xi
+    partner = p.partner
+    row_start = p.row_start
+    q = 0
+    for i in range(first, last):
         fxi = 0.0
         fyi = 0.0
         fzi = 0.0
         txi = 0.0
         tyi = 0.0
         tzi = 0.0
-        for k in range(row_start[i], row_start[i + 1]):
+        diss = 0.0
+        end = row_start[i + 1]
+        while q < m and pair[q] < end:
+            k = pair[q]
             j = partner[k]
-            rj = radius[j]
-            dx = xi_ - pos[j, 0]
-            dy = yi_ - pos[j, 1]
-            dz = zi_ - pos[j, 2]
-            dist2 = dx * dx + dy * dy + dz * dz
-            reach = ri + rj
-            if dist2 >= reach * reach:
-                if pair_xi[k, 0] != 0.0 or pair_xi[k, 1] != 0.0 or pair_xi[k, 2] != 0.0:
-                    pair_xi[k, 0] = 0.0
-                    pair_xi[k, 1] = 0.0
-                    pair_xi[k, 2] = 0.0
-                if store:
-                    p.half[k] = -1.0
-                continue
-            dist = math.sqrt(dist2)
-            inv = 1.0 / dist
-            nx = dx * inv
-            ny = dy * inv
-            nz = dz * inv
-            overlap = reach - dist
-            half = 0.5 * overlap
-            ai = ri - half
-            aj = rj - half
-            # velocity of i relative to j at the contact point: b_i = -a_i n, b_j = a_j n
-            wx = ai * wpred[i, 0] + aj * wpred[j, 0]
-            wy = ai * wpred[i, 1] + aj * wpred[j, 1]
-            wz = ai * wpred[i, 2] + aj * wpred[j, 2]
-            vx = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
-            vy = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
-            vz = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
-            if mono_r_eff > 0.0:
-                r_eff = mono_r_eff
-                m_eff = mono_m_eff
-            else:
-                mj = mass[j]
-                r_eff = ri * rj / reach
-                m_eff = mi * mj / (mi + mj)
-            fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
-                c, nx, ny, nz, overlap, r_eff, m_eff, vx, vy, vz, pair_xi[k, 0], pair_xi[k, 1],
-                pair_xi[k, 2], dt, track)
-            pair_xi[k, 0] = hx
-            pair_xi[k, 1] = hy
-            pair_xi[k, 2] = hz
+            fx = cols[FX, q]
+            fy = cols[FY, q]
+            fz = cols[FZ, q]
+            pair_xi[k, 0] = cols[NEW_XI_X, q]
+            pair_xi[k, 1] = cols[NEW_XI_Y, q]
+            pair_xi[k, 2] = cols[NEW_XI_Z, q]
+            nx = cols[NX, q]
+            ny = cols[NY, q]
+            nz = cols[NZ, q]
+            ai = cols[ARM_I, q]
+            aj = cols[ARM_J, q]
             # torque on i: (-a_i n) x F = a_i q; on j: (a_j n) x (-F) = a_j q, with q = -(n x F)
             qx = nz * fy - ny * fz
             qy = nx * fz - nz * fx
@@ -114,19 +204,20 @@ def pair_block(lo, hi, g, p, c, run, acc):
             acc[j, 3] += aj * qx
             acc[j, 4] += aj * qy
             acc[j, 5] += aj * qz
-            if store:
+            if run.store:
                 p.force[k, 0] = fx
                 p.force[k, 1] = fy
                 p.force[k, 2] = fz
-                p.half[k] = half
-            diss += d
+                p.half[k] = 0.5 * cols[OVERLAP, q]
+            diss += cols[DISSIPATED, q]
+            q += 1
         acc[i, 0] += fxi
         acc[i, 1] += fyi
         acc[i, 2] += fzi
         acc[i, 3] += txi
         acc[i, 4] += tyi
         acc[i, 5] += tzi
-        if track:
+        if run.track:
             g.dissipated[i] += diss
 
 

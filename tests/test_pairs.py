@@ -1,0 +1,134 @@
+"""The batched grain-grain pass (silostudy.dem.pairs): the same forces, torques, springs and
+dissipation as a plain row-by-row loop over the list, also for a row longer than a batch, and
+its contact-law loop vectorises."""
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from conftest import contact, material
+
+from silostudy.dem import pairs
+from silostudy.dem.contact import hertz_mindlin
+from silostudy.dem.jit import FASTMATH
+from silostudy.dem.state import Grains, Pairs, Run
+
+RADIUS = 2.9e-3
+
+
+def scene(rng, n=400, wide_row=0):
+    """Grains in a box squeezed so that about half of the listed pairs touch, a random list of
+    pairs within reach (CSR, j > i), random velocities, spin and springs. With wide_row > 0,
+    grain 0 gets that many partners (more than a batch holds)."""
+    radius = RADIUS * rng.uniform(0.8, 1.2, n)
+    pos = rng.uniform(0.0, 0.03, (n, 3))
+    rows = []
+    for i in range(n):
+        d = np.linalg.norm(pos[i + 1:] - pos[i], axis=1)
+        near = np.nonzero(d < 1.1 * (radius[i] + radius[i + 1:]))[0] + i + 1
+        rows.append(near)
+    if wide_row:
+        # grain 0 sits among many others: put them on a shell around it, half within reach
+        others = np.arange(1, wide_row + 1)
+        u = rng.normal(size=(wide_row, 3))
+        u /= np.linalg.norm(u, axis=1)[:, None]
+        reach = radius[0] + radius[others]
+        pos[others] = pos[0] + u * (reach * rng.uniform(0.95, 1.05, wide_row))[:, None]
+        rows[0] = others
+    row_start = np.zeros(n + 1, dtype=np.int64)
+    row_start[1:] = np.cumsum([len(r) for r in rows])
+    partner = np.concatenate(rows).astype(np.int64)
+    mass = 2655.0 * 4.0 / 3.0 * math.pi * radius ** 3
+    g = Grains(pos, rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3)),
+               rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3)),
+               np.zeros((n, 3)), np.zeros((n, 3)), radius, mass, 1.0 / mass,
+               1.0 / (0.4 * mass * radius ** 2), np.zeros(n), np.zeros((0, 4)),
+               np.zeros((n, 0, 3)), np.zeros((0, 0, 3)), np.zeros(n, dtype=np.int64))
+    xi = rng.normal(scale=1e-6, size=(len(partner), 3))
+    p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)))
+    return g, p
+
+
+def row_by_row(g, p, c, run):
+    """The reference: each listed pair in turn, the law on the pairs that touch."""
+    acc = np.zeros((len(g.radius), 6))
+    xi = p.xi.copy()
+    force = np.zeros_like(p.force)
+    half = np.full(len(p.partner), -1.0)
+    dissipated = np.zeros(len(g.radius))
+    law = hertz_mindlin.py_func
+    for i in range(len(g.radius)):
+        for k in range(p.row_start[i], p.row_start[i + 1]):
+            j = p.partner[k]
+            d = g.pos[i] - g.pos[j]
+            dist = np.linalg.norm(d)
+            overlap = g.radius[i] + g.radius[j] - dist
+            if overlap <= 0.0:
+                xi[k] = 0.0
+                continue
+            n = d / dist
+            ai, aj = g.radius[i] - overlap / 2, g.radius[j] - overlap / 2
+            v = g.vpred[i] - g.vpred[j] - np.cross(ai * g.wpred[i] + aj * g.wpred[j], n)
+            r_eff = g.radius[i] * g.radius[j] / (g.radius[i] + g.radius[j])
+            m_eff = g.mass[i] * g.mass[j] / (g.mass[i] + g.mass[j])
+            fx, fy, fz, hx, hy, hz, e = law(c, *n, overlap, r_eff, m_eff, *v, *xi[k], run.dt, True)
+            f = np.array([fx, fy, fz])
+            xi[k] = hx, hy, hz
+            q = -np.cross(n, f)
+            acc[i, :3] += f
+            acc[i, 3:] += ai * q
+            acc[j, :3] -= f
+            acc[j, 3:] += aj * q
+            force[k] = f
+            half[k] = overlap / 2
+            dissipated[i] += e
+    return acc, xi, force, half, dissipated
+
+
+@pytest.mark.parametrize("wide_row", [0, pairs.BATCH + 50])
+def test_batched_pass_matches_a_row_by_row_loop(rng, wide_row):
+    g, p = scene(rng, wide_row=wide_row)
+    c = contact(material(e=0.5, mu=0.3))
+    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 0.0, 0.0, True, True)
+    touching = row_by_row(g, p, c, run)[3] > 0
+    assert 0.2 < touching.mean() < 0.8               # both kinds of pair are there
+    if wide_row:
+        assert p.row_start[1] > pairs.BATCH
+    ref_acc, ref_xi, ref_force, ref_half, ref_diss = row_by_row(g, p, c, run)
+    acc = np.zeros_like(ref_acc)
+    pairs.pair_block(0, len(g.radius), g, p, c, run, acc)
+    scale = np.abs(ref_acc).max(axis=0)
+    # the same sums in the same order (numpy's cross product and norm round differently)
+    assert np.abs(acc - ref_acc).max(axis=0) == pytest.approx(0.0, abs=1e-12 * scale.max())
+    np.testing.assert_allclose(p.xi, ref_xi, rtol=1e-12, atol=1e-12 * np.abs(ref_xi).max())
+    np.testing.assert_allclose(p.force, ref_force, rtol=1e-12, atol=1e-12 * np.abs(ref_force).max())
+    np.testing.assert_allclose(p.half, ref_half, rtol=1e-12)
+    np.testing.assert_allclose(g.dissipated, ref_diss, rtol=1e-9, atol=1e-9 * np.abs(ref_diss).max())
+    assert np.all(p.xi[~touching] == 0.0)            # the springs of parted pairs reset
+
+
+def test_contact_output_and_energy_books_leave_the_forces_unchanged_bit_for_bit(rng):
+    g, p = scene(rng)
+    c = contact(material(e=0.5, mu=0.3))
+    xi0 = p.xi.copy()
+    results = []
+    for flags in ((True, True), (False, False)):
+        run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 0.0, 0.0, *flags)
+        p.xi[:] = xi0
+        acc = np.zeros((len(g.radius), 6))
+        pairs.pair_block(0, len(g.radius), g, p, c, run, acc)
+        results.append((acc, p.xi.copy()))
+    np.testing.assert_array_equal(results[0][0], results[1][0])
+    np.testing.assert_array_equal(results[0][1], results[1][1])
+
+
+def test_the_contact_law_loop_vectorises():
+    """The point of the columns: LLVM turns the law's loop into vector code (its IR has a
+    vector body over doubles). A contact parameter or a branch added to the law that breaks
+    this would cost ~6 ns a contact or more (pairs.py's docstring)."""
+    law = njit(fastmath=FASTMATH, error_model="numpy")(pairs.contact_law.py_func)
+    c = contact(material())
+    law(4, c, 1e-5, False, np.ones((pairs.COLUMNS, pairs.BATCH)))
+    ir = law.inspect_llvm(law.signatures[0])
+    assert "vector.body" in ir and "x double>" in ir
