@@ -26,8 +26,10 @@ from .walls import wall_forces_on_grain
 def compute_forces(g, p, walls, c, run, work, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
-    work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks).
-    With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused into the same pass.
+    work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks),
+    zero on entry; the pass that sums them per grain leaves them zero again (one pass over them
+    a step instead of two). With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused
+    into the same pass.
     """
     n = g.pos.shape[0]
     acc = work.acc
@@ -49,9 +51,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     for b in prange(blocks):
         lo = b * n // blocks
         hi = (b + 1) * n // blocks
-        a = acc[b]
-        a[:, :] = 0.0
-        pair_block(lo, hi, g, p, c, run, a)
+        pair_block(lo, hi, g, p, c, run, acc[b])
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -66,6 +66,12 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
             tx += acc[b, i, 3]
             ty += acc[b, i, 4]
             tz += acc[b, i, 5]
+            acc[b, i, 0] = 0.0
+            acc[b, i, 1] = 0.0
+            acc[b, i, 2] = 0.0
+            acc[b, i, 3] = 0.0
+            acc[b, i, 4] = 0.0
+            acc[b, i, 5] = 0.0
         if wall_near[i] != 0:
             wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(i, g, walls, c, dt, track,
                                                                    wall_xi, wall_force)
