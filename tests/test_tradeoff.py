@@ -38,6 +38,18 @@ def test_size_rung_scales_radius_count_and_height():
     assert big.silo_height == pytest.approx(base.silo_height * scale)
 
 
+def test_size_rungs_at_another_stiffness_scale_the_time_step_as_the_stiffness_rung():
+    spec = {"kind": "size", "youngs_modulus": 5.46e7, "rungs": [6.0, 16.4], "reference": 16.4}
+    stiff = study_from_dict(rung_doc(BASE, "youngs_modulus", 5.46e7))
+    big = study_from_dict(rung_doc(BASE, "size_stiff", 16.4, spec))
+    assert big.material.youngs_modulus == 5.46e7 and big.time_step == stiff.time_step
+    assert big.silo_radius / big.diameter == pytest.approx(16.4)
+    # its rung at the base's size is the stiffness rung itself (so the two share their runs)
+    levers = {"youngs_modulus": {"rungs": [1e7, 5.46e7], "reference": 1e7}, "size_stiff": spec}
+    rung_sim = simulations(BASE, levers)[1]
+    assert rung_sim[("size_stiff", 6.0)] == rung_sim[("youngs_modulus", 5.46e7)] != "base"
+
+
 def test_dt_rungs_set_the_fraction_also_at_a_low_restitution():
     s = study_from_dict(rung_doc(BASE, "dt_fraction", 0.1))
     assert ratio(s) == pytest.approx(0.1)
@@ -110,6 +122,17 @@ def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
     plan, _, cost = plan_replicates(values, LEVERS, targets, 3, 20,
                                     (spent + 1.5 * per_replicate) / 3600, rung_sim)
     assert set(plan.values()) == {4} and cost <= spent + 1.5 * per_replicate
+
+
+def test_plan_keeps_the_replicates_already_run_when_the_budget_is_smaller(rng):
+    """A study resumed with a smaller budget (or with a lever added that takes its share) uses
+    every fill already run, and runs no more."""
+    values = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 6, rng)
+    values["core_seconds"].values[1, :, 5] = np.nan       # rung 0.1 has run 5 fills only
+    rung_sim = {("dt_fraction", v): f"dt-{v:g}" for v in LEVERS["dt_fraction"]["rungs"]}
+    plan, _, _ = plan_replicates(values, LEVERS, {"Q": {"D30mm_f0.3Hz": 0.05}}, 3, 20, 1e-6,
+                                 rung_sim)
+    assert plan == {"dt-0.01": 6, "dt-0.1": 5, "dt-0.4": 6}
 
 
 def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills(rng):

@@ -5,7 +5,9 @@ Rungs. A lever moves one setting of the base study:
 
 - `youngs_modulus`: Y (Pa) with dt scaled to keep the base dt / t_collision;
 - `dt_fraction`: dt / t_collision; a lever spec may also set `restitution` (a ladder at low e);
-- `size`: Rc / d, with N ~ (Rc / d)^3 and the silo height ~ Rc (the bed keeps its shape);
+- `size`: Rc / d, with N ~ (Rc / d)^3 and the silo height ~ Rc (the bed keeps its shape); a
+  lever spec may also set `youngs_modulus` (the ladder at another stiffness, dt scaled as in
+  the stiffness lever: the paper's silo overlaps too much at the base's soft Y);
 - `duration`: the discharge record cut to its first T seconds (the statistical lever: the
   base runs themselves, no new simulation);
 - `cg_width`: the coarse-graining width in grain radii (the base runs' fields only);
@@ -64,6 +66,8 @@ def rung_doc(base: dict, lever: str, value: float, spec: dict | None = None) -> 
     """The study config of one rung (the base itself for the levers in NO_SIMULATION)."""
     spec = spec or {}
     lever = kind_of(lever, spec)
+    if lever == "size" and "youngs_modulus" in spec:
+        base = rung_doc(base, "youngs_modulus", float(spec["youngs_modulus"]))
     doc = copy.deepcopy(base)
     study = study_from_dict(copy.deepcopy(base))
     ratio = study.time_step / study.collision_time()
@@ -210,8 +214,9 @@ def tradeoff_table(values: xr.Dataset, levers: dict, targets: dict | None = None
         ds.attrs.update({f"target_{k}": v for k, v in targets.items()})
     for lever, spec in levers.items():
         ds.attrs[f"kind_{lever}"] = kind_of(lever, spec)
-        if "restitution" in spec:
-            ds.attrs[f"restitution_{lever}"] = spec["restitution"]
+        for key in ("restitution", "youngs_modulus"):
+            if key in spec:
+                ds.attrs[f"{key}_{lever}"] = spec[key]
     return ds
 
 
@@ -364,7 +369,10 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
                     max_replicates: int, budget_core_hours: float,
                     rung_sim: dict[tuple, str]) -> tuple[dict[str, int], dict[str, int], float]:
     """({simulation: replicates}, {lever: needed}, planned core-seconds). One more replicate of
-    a lever runs every simulation of its rungs once more (its cost is the pilot's mean per run)."""
+    a lever runs every simulation of its rungs once more (its cost is the pilot's mean per run).
+    A simulation keeps the replicates it has already run (the first seeds, in order), even
+    where a smaller budget would have stopped short of them: the budget decides only the runs
+    still to be made."""
     need = lever_needs(values, levers, targets, pilot, max_replicates)
     per_run = finite_mean(values["core_seconds"].values, axis=2)      # (rung, case)
     names = list(values.rung.values)
@@ -378,7 +386,8 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
                            if not {f"{lv}={float(v):g}", f"{lv}={float(spec['reference']):g}"}
                            & bad})
                for lv, spec in levers.items() if kind_of(lv, spec) not in NO_SIMULATION}
-    have: dict[str, int] = {sim: pilot for sim in sim_cost}
+    done = completed_replicates(values, rung_sim)
+    have: dict[str, int] = {sim: max(pilot, done.get(sim, 0)) for sim in sim_cost}
 
     def cost_of(lever: str, r: int) -> float:
         return sum(sim_cost[s] for s in sims_of[lever] if have[s] <= r)
@@ -389,6 +398,19 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
 
     _planned, cost = allocate(need, pilot, cost_of, budget_core_hours * 3600.0, spent, granted)
     return have, need, cost
+
+
+def completed_replicates(values: xr.Dataset, rung_sim: dict[tuple, str]) -> dict[str, int]:
+    """{simulation: how many of the first seeds, in order, have a run at some case}."""
+    ran = np.isfinite(values["core_seconds"].values).any(axis=1)        # (rung, seed)
+    leading = np.cumprod(ran, axis=1).sum(axis=1)
+    names = list(values.rung.values)
+    done: dict[str, int] = {}
+    for (lever, value), sim in rung_sim.items():
+        name = f"{lever}={value:g}"
+        if name in names:
+            done[sim] = max(done.get(sim, 0), int(leading[names.index(name)]))
+    return done
 
 
 # ----------------------------------------------------------------------------- certified

@@ -43,4 +43,5 @@ $defs:
       rungs: {type: array, items: {type: number, minimum: 0}, minItems: 2}
       reference: {type: number, minimum: 0}
       restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "dt_fraction ladders: the material's e"}
+      youngs_modulus: {type: number, exclusiveMinimum: 0, description: "size ladders: the material's Y (Pa), dt scaled to keep the base's dt / t_collision"}
       settings: {type: array, items: {type: object}, description: "combined: rung k sets these levers at once"}
