@@ -1,0 +1,116 @@
+"""Where a step goes: each part of the step timed alone in a compiled loop, one thread.
+
+    python benchmarks/step_parts.py [--particles 4000] [--repeats 200]
+
+The standard benchmark bed (silostudy.bench.bench_study, filled once into a temporary folder,
+or read from --bed); then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
+another process on the core does not count): the grain-grain pass alone (pair_block over all
+rows), the whole force pass (pairs, the sum of the accumulators per grain, walls, gravity), the
+same without walls, the drift, and whole steps (with their list rebuilds). Prints microseconds
+per step and nanoseconds per contact.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import xarray as xr
+from numba import njit, prange
+
+from silostudy.bench import bench_study
+from silostudy.dem.integrate import drift
+from silostudy.dem.pairs import pair_block
+from silostudy.dem.stepper import compute_forces
+from silostudy.silo.config import study_from_dict
+from silostudy.silo.geometry import silo_walls
+from silostudy.silo.protocol import fill, silo_engine
+
+
+@njit
+def pairs_loop(reps, g, p, c, run, acc):
+    for _ in range(reps):
+        pair_block(0, g.pos.shape[0], g, p, c, run, acc)
+
+
+@njit
+def forces_loop(reps, g, p, walls, c, run, work):
+    for _ in range(reps):
+        compute_forces(g, p, walls, c, run, work, 0.0)
+
+
+@njit(parallel=True)
+def drift_loop(reps, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia,
+               pos_build):
+    moved = 0
+    for _ in range(reps):
+        for i in prange(pos.shape[0]):     # dt = 0: the same work, the grains stay put
+            moved += drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                           inv_inertia, pos_build, 1.0)
+    return moved
+
+
+def best_seconds(call, reps: int, rounds: int = 5) -> float:
+    call(1)
+    best = np.inf
+    for _ in range(rounds):
+        t = time.thread_time()
+        call(reps)
+        best = min(best, (time.thread_time() - t) / reps)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--particles", type=int, default=4000)
+    ap.add_argument("--repeats", type=int, default=200)
+    ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
+    a = ap.parse_args()
+    numba.set_num_threads(1)
+    study = study_from_dict(bench_study(a.particles))
+    with tempfile.TemporaryDirectory() as tmp:
+        bed = Path(a.bed or Path(tmp) / "fill.nc")
+        if not bed.exists():
+            fill(study, 1, bed, log=open(os.devnull, "w"))
+        f = xr.load_dataset(bed)
+    e = silo_engine(study, f.position.values, f.velocity.values, f.angular_velocity.values,
+                    silo_walls(study.silo_radius))
+    e.run(300)
+    g, p, work = e.bundles()
+    c, run = e.contact, e.consts
+    contacts = 0.5 * e.contacts_per_grain() * e.n
+    acc = np.zeros((e.n, 6))
+    g_no_walls = g._replace(wall_near=np.zeros_like(g.wall_near))
+    pos_build = work.pos_build.copy()
+    vel, omega = g.vel.copy(), g.omega.copy()
+    parts = {
+        "grain-grain pass": lambda r: pairs_loop(r, g, p, c, run, acc),
+        "force pass": lambda r: forces_loop(r, g, p, e.w, c, run, work),
+        "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, e.w, c, run, work),
+        "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque,
+                                      g.inv_mass, g.inv_inertia, pos_build),
+    }
+    out = {"particles": e.n, "contacts": contacts,
+           "contacts_per_grain": e.contacts_per_grain(),
+           "pairs_per_grain": len(e.partner) / e.n}
+    for name, call in parts.items():
+        out[name] = best_seconds(call, a.repeats) * 1e6
+    steps = 5 * a.repeats
+    rebuild0, t_cpu = e.rebuild_seconds, time.thread_time()
+    e.run(steps)
+    out["step"] = (time.thread_time() - t_cpu) / steps * 1e6
+    out["rebuilds per step (wall clock)"] = (e.rebuild_seconds - rebuild0) / steps * 1e6
+    for k, v in out.items():
+        if isinstance(v, float) and k not in ("contacts", "contacts_per_grain",
+                                              "pairs_per_grain"):
+            print(f"{k:32s} {v:8.1f} us a step  {v / contacts * 1e3:6.1f} ns a contact")
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
