@@ -122,11 +122,14 @@ def fig4_normalised_flow_rate(flow: xr.Dataset, contrasts: xr.Dataset, path) -> 
         err = np.where(stuck, np.nan, err)
         ax.errorbar(flow.f, ratio, yerr=err, fmt="o-", capsize=3, color=colour,
                     label=f"D = {D * 1e3:.1f} mm ({D / d:.2f} d)")
-        ax.plot(sel.f.values[stuck], np.zeros(int(stuck.sum())), "x", color=colour, ms=9, mew=2)
+        # several orifices clog at the same f: their marks are set apart a little in f
+        shift = 0.025 * (float(flow.f.max()) - float(flow.f.min()) or 1.0) * (i - (nd - 1) / 2)
+        ax.plot(sel.f.values[stuck] + shift, np.zeros(int(stuck.sum())), "x", color=colour,
+                ms=9, mew=2)
         any_stuck |= bool(stuck.any())
     if any_stuck:
         ax.plot([], [], "x", color="0.3", ms=9, mew=2,
-                label=f"clogged for good in > {CLOG_MAJORITY:.0%} of fills")
+                label=f"clogged for good in > {CLOG_MAJORITY:.0%} of fills (set apart in f)")
     ax.set_xlabel("rotation frequency f (Hz)")
     ax.set_ylabel("Q / Q(f = 1 Hz)")
     ax.set_title("Fig. 4: normalised flow rate versus rotation frequency\n"
