@@ -282,6 +282,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
         kind = kind_of(lever, levers[lever])
         width = value if kind == "cg_width" else 1.0
         study = study_from_dict(read_yaml(Path(root) / "sims" / sim / "study.yaml"))
+        dt_over_tc = study.time_step / study.collision_time()
         for j, case in enumerate(labels):
             for r in range(len(seeds)):
                 if (sim, case, r, width) not in have:
@@ -293,7 +294,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                 if problem is not None:       # went bad: no values, the cause kept
                     entries.append({"lever": lever, "value": value, "case": j, "replicate": r,
                                     "unstable": 1.0, "problem": problem, "core_seconds": core,
-                                    "dt_over_tc": study.time_step / study.collision_time()})
+                                    "dt_over_tc": dt_over_tc})
                     continue
                 dis = xr.load_dataset(run_dir / "discharge.nc")
                 scale = 1.0
@@ -318,7 +319,7 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                     "Q": run_flow_rate(dis, rule)[0].value, **fields,
                     "particle_steps": float(dis.attrs["particle_steps"]) * scale,
                     "core_seconds": core * scale,
-                    "dt_over_tc": study.time_step / study.collision_time(),
+                    "dt_over_tc": dt_over_tc,
                     "max_overlap_over_d": float(dis.attrs["max_overlap"]) / study.diameter})
     return entries
 
