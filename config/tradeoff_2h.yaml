@@ -1,6 +1,7 @@
 # The trade study without its combined rung, sized for ~2 h of this 2-core machine: every
 # lever of config/tradeoff.yaml but `combined` (its stiff reference at dt / t_c = 0.01 is ~0.6
-# core-hours a fill, 1.8 for the pilot alone), the same study name, rungs and seeds, so the full
+# core-hours a fill, 1.8 for the pilot alone; 30 min of wall time) and `size_stiff` (the
+# paper's size at Y = 5.46e7 Pa: ~1 h), the same study name, rungs and seeds, so the full
 # study later reuses every run made here (and this one reuses config/tradeoff_dt.yaml's).
 # The budget counts the discharges' core-seconds from their benchmark files, those of the first
 # slice included. `snakemake -j2 tradeoff --configfile config/tradeoff_2h.yaml`
@@ -42,10 +43,6 @@ levers:
   # Rc / d with N scaled to keep the bed's aspect ratio; 16.4 is the paper's (N ~ 30600); not
   # below 6: at Rc / d = 3 the 30 mm orifice would take 86% of the bottom's diameter
   size: {rungs: [6.0, 9.0, 16.4], reference: 16.4}
-  # the same at Y = 5.46e7 Pa (dt scaled): at the base's 1e7 the paper's Rc / d = 16.4 leaves the
-  # accuracy regime (4 of 9 runs, all at 1 Hz, overlap above 5% of d); its rung at Rc / d = 6 is
-  # the stiffness ladder's 5.46e7
-  size_stiff: {kind: size, youngs_modulus: 5.46e+7, rungs: [6.0, 9.0, 16.4], reference: 16.4}
   # the statistical lever: the base runs' records cut to their first T seconds
   duration: {rungs: [0.6, 0.9, 1.2], reference: 1.2}
   # coarse-graining width in grain radii (fields only; the base runs)
