@@ -265,3 +265,16 @@ def test_smoke_trade_study_through_snakemake(tmp_path):
     assert "youngs_modulus=200000 (4 of 4 runs" in (out / "profiles.md").read_text()
     assert (out / "tradeoff.png").stat().st_size > 10000
     assert "<table>" in (out / "certified.html").read_text()
+    # resumed with a budget that would stop at the pilot: the plan keeps the third fill the
+    # dt lever has run, the table still uses it, and nothing new runs
+    resumed = dict(SMOKE, replicates={"pilot": 2, "max": 3, "budget_core_hours": 1e-6})
+    (wd / "config/tradeoff_smoke.yaml").write_text(yaml.safe_dump(resumed))
+    res = subprocess.run(SNAKEMAKE + ["-j2", "tradeoff", "--configfile",
+                                      "config/tradeoff_smoke.yaml", "--forcerun", "tradeoff_plan"],
+                         cwd=wd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "rule tradeoff_discharge" not in res.stdout + res.stderr
+    plan = yaml.safe_load((out / "plan.yaml").read_text())
+    assert max(plan.values()) == 3
+    table = xr.load_dataset(out / "tradeoff.nc")
+    assert int(table.replicates.sel(rung="dt_fraction=0.2").max()) == 3

@@ -111,14 +111,15 @@ rule tradeoff_cg:
 
 
 checkpoint tradeoff_plan:
-    """Replicates per simulation: Stein's rule per lever on the pilot's paired errors, within
-    the budget (silostudy.tradeoff.plan_replicates)."""
+    """Replicates per simulation: Stein's rule per lever on the pilot's paired errors (and on
+    the fills a resumed study has run beyond it), within the budget
+    (silostudy.tradeoff.plan_replicates)."""
     input:
-        **entry_inputs(PILOT),
+        **entry_inputs(PILOT + RUN_BEFORE),
     output:
         f"{TROOT}/plan.yaml",
     params:
-        runs=PILOT,
+        runs=PILOT + RUN_BEFORE,
         levers=LEVERS,
         rung_sim={f"{lv}={v:g}": s for (lv, v), s in RUNG_SIM.items()},
         cases=CASES,

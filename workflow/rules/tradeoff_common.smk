@@ -55,6 +55,19 @@ PILOT = [(sim, case, r, width_of(lv, v)) for lv, v in RUNGS
 PILOT = sorted(set(PILOT))
 
 
+def _on_disk(run):
+    d, cg = run_paths(*run)
+    return os.path.exists(f"{d}/discharge.nc") and os.path.exists(f"{cg}/kinetic_pressure.nc")
+
+
+# fills beyond the pilot that a resumed study has already run: the plan reads them too, so that
+# it never plans fewer fills than a simulation has (a smaller budget, or a lever added later)
+RUN_BEFORE = [run for run in sorted({(RUNG_SIM[(lv, v)], case, r, width_of(lv, v))
+                                     for lv, v in RUNGS for case in CASE_LABELS
+                                     for r in range(REPS["pilot"], len(SEEDS))} - set(PILOT))
+              if _on_disk(run)]
+
+
 def entry_inputs(runs):
     return {"discharges": [f"{run_paths(s, c, r)[0]}/discharge.nc" for s, c, r, w in runs],
             "pressures": [f"{run_paths(s, c, r, w)[1]}/kinetic_pressure.nc" for s, c, r, w in runs]}
