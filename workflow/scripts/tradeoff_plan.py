@@ -18,7 +18,10 @@ with open(snakemake.output[0], "w") as fh:
     yaml.safe_dump({k: int(v) for k, v in plan.items()}, fh)
 print(f"replicates needed per lever (Stein, capped at {p.replicates['max']}): {need}", file=log)
 print(f"planned per simulation: {plan}", file=log)
-print(f"planned cost {cost / 3600:.3g} of {p.replicates['budget_core_hours']} core-hours", file=log)
+budget = p.replicates["budget_core_hours"]
+print(f"planned cost {cost / 3600:.3g} of {budget} core-hours"
+      + (" (the fills already run exceed the budget: none added)" if cost > budget * 3600 else ""),
+      file=log)
 bad = bad_rungs(values)
 for lever, n in need.items():
     rungs = [f"{lever}={float(v):g}" for v in levers[lever]["rungs"]]

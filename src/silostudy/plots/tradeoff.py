@@ -21,7 +21,9 @@ CLIP = 30.0
 def _label(lever: str, table: xr.Dataset) -> str:
     text = LABELS.get(table.attrs.get(f"kind_{lever}", lever), lever)
     e = table.attrs.get(f"restitution_{lever}")
-    return text + (f", e = {e}" if e is not None else "")
+    y = table.attrs.get(f"youngs_modulus_{lever}")
+    return (text + (f", e = {e}" if e is not None else "")
+            + (f", Y = {float(y):.3g} Pa" if y is not None else ""))
 
 
 def _steps_or_estimate(sel: xr.Dataset) -> np.ndarray:
