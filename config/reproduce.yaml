@@ -7,12 +7,14 @@
 # replicate starts from that fill (contrasts are paired by fill).
 #
 # What the trade study measured of these trades (README, "Speed and accuracy";
-# results/tradeoff/certified.nc of `snakemake -j2 tradeoff --configfile config/tradeoff_2h.yaml`,
+# results/tradeoff/certified.nc of `snakemake -j2 tradeoff --configfile config/tradeoff.yaml`,
 # Rc/d = 6, 3-5 fills, paired errors with 95% intervals): Y = 1e7 Pa keeps Q at 5.2 d within 5%
 # of the paper's stiffness at 1 Hz (-1.4% +- 2.0%) but raises <p_k> by 9-13% (resolved);
 # dt / t_c = 0.04 is not resolved from 0.01 either way (+-7% on Q at 5.2 d, not certified);
-# Rc/d = 6 and 9 move <p_k> and V_z at the orifice by 10-20% against the paper's 16.4
-# (resolved), Q by less than its +-6-7% interval.
+# both at once against the paper's Y at dt / t_c = 0.01: Q +3-8% +- 14% (not resolved), <p_k>
+# +20% +- 12% at 0.3 Hz (resolved); Rc/d = 6 and 9 move <p_k> and V_z at the orifice by 10-20%
+# against the paper's 16.4 (resolved; V_z +13-19% at Rc/d = 6 also at Y = 5.46e7 Pa), Q by less
+# than its +-6-14% interval.
 #
 # Sizes: two below 3.3 d (claims 1 and 2: both clog at f = 0, and Q rises with f), two above
 # 4.8 d (claims 1 and 3); the four give the Eq. (1) fits at f > 0 (claims 4 and 5), whose Dmin
