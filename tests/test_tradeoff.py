@@ -127,12 +127,27 @@ def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
 def test_plan_keeps_the_replicates_already_run_when_the_budget_is_smaller(rng):
     """A study resumed with a smaller budget (or with a lever added that takes its share) uses
     every fill already run, and runs no more."""
-    values = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 6, rng)
-    values["core_seconds"].values[1, :, 5] = np.nan       # rung 0.1 has run 5 fills only
+    values = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 3, rng)     # the pilot
     rung_sim = {("dt_fraction", v): f"dt-{v:g}" for v in LEVERS["dt_fraction"]["rungs"]}
-    plan, _, _ = plan_replicates(values, LEVERS, {"Q": {"D30mm_f0.3Hz": 0.05}}, 3, 20, 1e-6,
-                                 rung_sim)
-    assert plan == {"dt-0.01": 6, "dt-0.1": 5, "dt-0.4": 6}
+    targets = {"Q": {"D30mm_f0.3Hz": 0.05}}
+    plan, _, _ = plan_replicates(values, LEVERS, targets, 3, 20, 1e-6, rung_sim)
+    assert set(plan.values()) == {3}
+    already = {"dt-0.01": 6, "dt-0.1": 5, "dt-0.4": 6}
+    plan, _, _ = plan_replicates(values, LEVERS, targets, 3, 20, 1e-6, rung_sim, already)
+    assert plan == already
+
+
+def test_fills_on_disk_counts_the_leading_complete_fills(tmp_path):
+    from silostudy.tradeoff import fills_on_disk
+    seeds = [11, 12, 13, 14]
+    runs = [("sim", case, r, 1.0) for case in ("A", "B") for r in range(4)]
+    for case, r in [("A", 0), ("B", 0), ("A", 1), ("B", 1), ("A", 2), ("A", 3), ("B", 3)]:
+        for sub in (f"sims/sim/{case}/seed{seeds[r]}", f"cg/sim/w1/{case}/seed{seeds[r]}"):
+            (tmp_path / sub).mkdir(parents=True)
+        (tmp_path / f"sims/sim/{case}/seed{seeds[r]}/discharge.nc").touch()
+        (tmp_path / f"cg/sim/w1/{case}/seed{seeds[r]}/kinetic_pressure.nc").touch()
+    # fill 3 (index 2) lacks case B: fills 1 and 2 count, fill 4 after the gap does not
+    assert fills_on_disk(str(tmp_path), runs, seeds) == {"sim": 2}
 
 
 def test_a_rung_that_went_bad_is_recorded_never_certified_and_gets_no_more_fills(rng):
@@ -266,7 +281,7 @@ def test_smoke_trade_study_through_snakemake(tmp_path):
     assert (out / "tradeoff.png").stat().st_size > 10000
     assert "<table>" in (out / "certified.html").read_text()
     # resumed with a budget that would stop at the pilot: the plan keeps the third fill the
-    # dt lever has run, the table still uses it, and nothing new runs
+    # dt lever has run, the table still uses it, and nothing new runs; once more: nothing to do
     resumed = dict(SMOKE, replicates={"pilot": 2, "max": 3, "budget_core_hours": 1e-6})
     (wd / "config/tradeoff_smoke.yaml").write_text(yaml.safe_dump(resumed))
     res = subprocess.run(SNAKEMAKE + ["-j2", "tradeoff", "--configfile",
@@ -278,3 +293,7 @@ def test_smoke_trade_study_through_snakemake(tmp_path):
     assert max(plan.values()) == 3
     table = xr.load_dataset(out / "tradeoff.nc")
     assert int(table.replicates.sel(rung="dt_fraction=0.2").max()) == 3
+    res = subprocess.run(SNAKEMAKE + ["-j2", "tradeoff", "--configfile",
+                                      "config/tradeoff_smoke.yaml", "-n"],
+                         cwd=wd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0 and "Nothing to be done" in res.stdout + res.stderr

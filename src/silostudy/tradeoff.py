@@ -368,12 +368,13 @@ def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
 
 def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
                     max_replicates: int, budget_core_hours: float,
-                    rung_sim: dict[tuple, str]) -> tuple[dict[str, int], dict[str, int], float]:
+                    rung_sim: dict[tuple, str], already: dict[str, int] | None = None
+                    ) -> tuple[dict[str, int], dict[str, int], float]:
     """({simulation: replicates}, {lever: needed}, planned core-seconds). One more replicate of
     a lever runs every simulation of its rungs once more (its cost is the pilot's mean per run).
-    A simulation keeps the replicates it has already run (the first seeds, in order), even
-    where a smaller budget would have stopped short of them: the budget decides only the runs
-    still to be made."""
+    `already` ({simulation: fills run}, e.g. fills_on_disk of a resumed study): a simulation
+    keeps those even where a smaller budget would have stopped short of them (the budget
+    decides only the fills still to run; Stein's rule still reads the pilot alone)."""
     need = lever_needs(values, levers, targets, pilot, max_replicates)
     per_run = finite_mean(values["core_seconds"].values, axis=2)      # (rung, case)
     names = list(values.rung.values)
@@ -387,8 +388,8 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
                            if not {f"{lv}={float(v):g}", f"{lv}={float(spec['reference']):g}"}
                            & bad})
                for lv, spec in levers.items() if kind_of(lv, spec) not in NO_SIMULATION}
-    done = completed_replicates(values, rung_sim)
-    have: dict[str, int] = {sim: max(pilot, done.get(sim, 0)) for sim in sim_cost}
+    already = already or {}
+    have: dict[str, int] = {sim: max(pilot, already.get(sim, 0)) for sim in sim_cost}
 
     def cost_of(lever: str, r: int) -> float:
         return sum(sim_cost[s] for s in sims_of[lever] if have[s] <= r)
@@ -401,16 +402,25 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     return have, need, cost
 
 
-def completed_replicates(values: xr.Dataset, rung_sim: dict[tuple, str]) -> dict[str, int]:
-    """{simulation: how many of the first seeds, in order, have a run at some case}."""
-    ran = np.isfinite(values["core_seconds"].values).any(axis=1)        # (rung, seed)
-    leading = np.cumprod(ran, axis=1).sum(axis=1)
-    names = list(values.rung.values)
-    done: dict[str, int] = {}
-    for (lever, value), sim in rung_sim.items():
-        name = f"{lever}={value:g}"
-        if name in names:
-            done[sim] = max(done.get(sim, 0), int(leading[names.index(name)]))
+def fills_on_disk(root: str, runs: list[tuple], seeds: list) -> dict[str, int]:
+    """{simulation: how many of its first fills, in order, have all of their runs among `runs`
+    ((sim, case label, replicate, CG width) tuples) on disk below `root`: discharge.nc and the
+    CG summary}."""
+    from pathlib import Path
+    complete: dict[str, dict[int, bool]] = {}
+    for sim, case, r, width in runs:
+        seed = f"seed{seeds[r]}"
+        there = ((Path(root) / "sims" / sim / case / seed / "discharge.nc").exists()
+                 and (Path(root) / "cg" / sim / f"w{width:g}" / case / seed /
+                      "kinetic_pressure.nc").exists())
+        by_fill = complete.setdefault(sim, {})
+        by_fill[r] = by_fill.get(r, True) and there
+    done = {}
+    for sim, by_fill in complete.items():
+        n = 0
+        while by_fill.get(n, False):
+            n += 1
+        done[sim] = n
     return done
 
 

@@ -111,15 +111,16 @@ rule tradeoff_cg:
 
 
 checkpoint tradeoff_plan:
-    """Replicates per simulation: Stein's rule per lever on the pilot's paired errors (and on
-    the fills a resumed study has run beyond it), within the budget
+    """Replicates per simulation: Stein's rule per lever on the pilot's paired errors, within
+    the budget, and never fewer than the fills a resumed study has already run
     (silostudy.tradeoff.plan_replicates)."""
     input:
-        **entry_inputs(PILOT + RUN_BEFORE),
+        **entry_inputs(PILOT),
     output:
         f"{TROOT}/plan.yaml",
     params:
-        runs=PILOT + RUN_BEFORE,
+        runs=PILOT,
+        every_run=EVERY_RUN,
         levers=LEVERS,
         rung_sim={f"{lv}={v:g}": s for (lv, v), s in RUNG_SIM.items()},
         cases=CASES,

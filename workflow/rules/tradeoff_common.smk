@@ -1,7 +1,5 @@
 # Shared names of the trade study (workflow/rules/tradeoff.smk): the rungs, their simulations,
 # the paths of a run, the pilot and the planned runs.
-import os
-
 import yaml
 
 from silostudy.silo.config import case_label, study_from_dict
@@ -55,17 +53,11 @@ PILOT = [(sim, case, r, width_of(lv, v)) for lv, v in RUNGS
 PILOT = sorted(set(PILOT))
 
 
-def _on_disk(run):
-    d, cg = run_paths(*run)
-    return os.path.exists(f"{d}/discharge.nc") and os.path.exists(f"{cg}/kinetic_pressure.nc")
-
-
-# fills beyond the pilot that a resumed study has already run: the plan reads them too, so that
-# it never plans fewer fills than a simulation has (a smaller budget, or a lever added later)
-RUN_BEFORE = [run for run in sorted({(RUNG_SIM[(lv, v)], case, r, width_of(lv, v))
-                                     for lv, v in RUNGS for case in CASE_LABELS
-                                     for r in range(REPS["pilot"], len(SEEDS))} - set(PILOT))
-              if _on_disk(run)]
+# every run the study can have (all seeds): a resumed study's plan keeps the fills it finds
+# of these (silostudy.tradeoff.fills_on_disk); not an input of the plan, so that a finished
+# study stays finished
+EVERY_RUN = sorted({(RUNG_SIM[(lv, v)], case, r, width_of(lv, v)) for lv, v in RUNGS
+                    for case in CASE_LABELS for r in range(len(SEEDS))})
 
 
 def entry_inputs(runs):

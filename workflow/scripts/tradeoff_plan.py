@@ -3,7 +3,8 @@ import sys
 
 import yaml
 
-from silostudy.tradeoff import bad_rungs, plan_replicates, read_entries, run_values
+from silostudy.tradeoff import (bad_rungs, fills_on_disk, plan_replicates, read_entries,
+                                run_values)
 
 sys.stderr = log = open(snakemake.log[0], "w")
 p = snakemake.params
@@ -12,8 +13,10 @@ entries = read_entries(p.runs, levers, p.rung_sim, p.cases, p.seeds, p.root, p.f
 values = run_values(entries, levers, [tuple(c) for c in p.cases], p.seeds)
 rung_sim = {(lv, float(v)): p.rung_sim[f"{lv}={float(v):g}"] for lv, spec in levers.items()
             for v in spec["rungs"]}
+already = fills_on_disk(p.root, [tuple(r) for r in p.every_run], p.seeds)
 plan, need, cost = plan_replicates(values, levers, p.targets, p.replicates["pilot"],
-                                   p.replicates["max"], p.replicates["budget_core_hours"], rung_sim)
+                                   p.replicates["max"], p.replicates["budget_core_hours"], rung_sim,
+                                   already)
 with open(snakemake.output[0], "w") as fh:
     yaml.safe_dump({k: int(v) for k, v in plan.items()}, fh)
 print(f"replicates needed per lever (Stein, capped at {p.replicates['max']}): {need}", file=log)
