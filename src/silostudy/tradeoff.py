@@ -262,6 +262,14 @@ def run_values(entries: list[dict], levers: dict, cases: list[tuple[float, float
                               "replicate": ("replicate", list(seeds))})
 
 
+def run_files(root: str, sim: str, case: str, seed: int, width: float):
+    """(discharge.nc, the CG summary kinetic_pressure.nc) of one run of the study below `root`."""
+    from pathlib import Path
+    run = f"seed{seed}"
+    return (Path(root) / "sims" / sim / case / run / "discharge.nc",
+            Path(root) / "cg" / sim / f"w{width:g}" / case / run / "kinetic_pressure.nc")
+
+
 def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list, seeds: list,
                  root: str, flowrate: dict) -> list[dict]:
     """The entries of `run_values` from the files of the runs (sim, case label, replicate,
@@ -287,22 +295,21 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
             for r in range(len(seeds)):
                 if (sim, case, r, width) not in have:
                     continue
-                run_dir = Path(root) / "sims" / sim / case / f"seed{seeds[r]}"
+                discharge_nc, cg_nc = run_files(root, sim, case, seeds[r], width)
                 core = core_seconds(Path(root) / "benchmarks" /
                                     f"discharge-{sim}-{case}-seed{seeds[r]}.tsv")
-                problem = problem_of(run_dir / "discharge.nc")
+                problem = problem_of(discharge_nc)
                 if problem is not None:       # went bad: no values, the cause kept
                     entries.append({"lever": lever, "value": value, "case": j, "replicate": r,
                                     "unstable": 1.0, "problem": problem, "core_seconds": core,
                                     "dt_over_tc": dt_over_tc})
                     continue
-                dis = xr.load_dataset(run_dir / "discharge.nc")
+                dis = xr.load_dataset(discharge_nc)
                 scale = 1.0
                 if kind == "duration":
                     dis = dis.sel(time=slice(0.0, value + 1e-9))
                     scale = value / float(dis.attrs["duration"])
-                cg = xr.load_dataset(Path(root) / "cg" / sim / f"w{width:g}" / case /
-                                     f"seed{seeds[r]}" / "kinetic_pressure.nc")
+                cg = xr.load_dataset(cg_nc)
                 fields = {k: float(cg[k]) for k in ("kinetic_pressure",
                                                     "orifice_volume_fraction_mean",
                                                     "orifice_velocity_z_mean")}
@@ -406,13 +413,9 @@ def fills_on_disk(root: str, runs: list[tuple], seeds: list) -> dict[str, int]:
     """{simulation: how many of its first fills, in order, have all of their runs among `runs`
     ((sim, case label, replicate, CG width) tuples) on disk below `root`: discharge.nc and the
     CG summary}."""
-    from pathlib import Path
     complete: dict[str, dict[int, bool]] = {}
     for sim, case, r, width in runs:
-        seed = f"seed{seeds[r]}"
-        there = ((Path(root) / "sims" / sim / case / seed / "discharge.nc").exists()
-                 and (Path(root) / "cg" / sim / f"w{width:g}" / case / seed /
-                      "kinetic_pressure.nc").exists())
+        there = all(f.exists() for f in run_files(root, sim, case, seeds[r], width))
         by_fill = complete.setdefault(sim, {})
         by_fill[r] = by_fill.get(r, True) and there
     done = {}

@@ -48,16 +48,12 @@ def run_paths(sim, case, r, width=1.0):
     return run, cg
 
 
-PILOT = [(sim, case, r, width_of(lv, v)) for lv, v in RUNGS
-         for sim in [RUNG_SIM[(lv, v)]] for case in CASE_LABELS for r in range(REPS["pilot"])]
-PILOT = sorted(set(PILOT))
-
-
 # every run the study can have (all seeds): a resumed study's plan keeps the fills it finds
 # of these (silostudy.tradeoff.fills_on_disk); not an input of the plan, so that a finished
 # study stays finished
 EVERY_RUN = sorted({(RUNG_SIM[(lv, v)], case, r, width_of(lv, v)) for lv, v in RUNGS
                     for case in CASE_LABELS for r in range(len(SEEDS))})
+PILOT = [run for run in EVERY_RUN if run[2] < REPS["pilot"]]
 
 
 def entry_inputs(runs):
