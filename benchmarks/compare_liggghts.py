@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
-import os
 import re
 import shutil
 import subprocess
@@ -29,11 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from silostudy.bench import bench_study, best_rate, print_and_save
+from silostudy.bench import bench_bed, bench_engine, bench_study, best_rate, print_and_save
 from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
-from silostudy.silo.geometry import silo_walls
-from silostudy.silo.protocol import fill, silo_engine
 
 HERE = Path(__file__).parent
 
@@ -64,8 +60,7 @@ def silostudy_rate(study, filled, steps: int, threads: int, skin: float | None =
     numba.set_num_threads(threads)
     if skin is not None:
         study = study_from_dict(bench_study(len(filled.position), skin))
-    e = silo_engine(study, filled.position.values, filled.velocity.values,
-                filled.angular_velocity.values, silo_walls(study.silo_radius))
+    e = bench_engine(study, filled)
     e.run(200)
     return best_rate(e, steps)
 
@@ -79,9 +74,7 @@ def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
     numba.set_num_threads(threads)
     if skin is not None:
         study = study_from_dict(bench_study(len(filled.position), skin))
-    e = silo_engine(study, filled.position.values, filled.velocity.values,
-                filled.angular_velocity.values,
-                silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0), sink_z=-3 * study.diameter)
+    e = bench_engine(study, filled, "discharge")
     e.run(develop)
     step0, rebuilds0, seconds0, t0 = e.step_count, e.rebuilds, e.rebuild_seconds, time.perf_counter()
     rate = best_rate(e, steps)
@@ -112,7 +105,7 @@ def main() -> None:
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        filled = fill(study, 1, tmp / "fill.nc", log=open(os.devnull, "w"))
+        filled = bench_bed(study)
         write_data(tmp / "bed.data", filled.position.values, study.diameter,
                    study.material.density, study.silo_radius)
         for _ in range(a.rounds):

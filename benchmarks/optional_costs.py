@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import tempfile
 from pathlib import Path
 
@@ -22,12 +21,12 @@ import numpy as np
 def main() -> None:
     import numba
 
-    from silostudy.bench import bench_study, best_rate
+    from silostudy.bench import bench_bed, bench_study, best_rate
     from silostudy.io import SnapshotWriter
     from silostudy.runner import SNAPSHOT_FIELDS, snapshot_values
     from silostudy.silo.config import study_from_dict
     from silostudy.silo.geometry import silo_walls
-    from silostudy.silo.protocol import fill, silo_engine
+    from silostudy.silo.protocol import silo_engine
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -37,7 +36,7 @@ def main() -> None:
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))
     tmp = tempfile.mkdtemp()
-    filled = fill(study, 1, Path(tmp) / "fill.nc", log=open(os.devnull, "w"))
+    filled = bench_bed(study)
     state = (filled.position.values, filled.velocity.values, filled.angular_velocity.values)
 
     def build(walls=None, **kw):

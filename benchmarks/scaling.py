@@ -24,10 +24,10 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
     """Rates for 1 and 2 threads on one bed of n grains (filled with 2 threads)."""
     import numba
 
-    from silostudy.bench import bench_study, best_rate
+    from silostudy.bench import bench_bed, bench_study, best_rate
     from silostudy.silo.config import study_from_dict
     from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
-    from silostudy.silo.protocol import fill, silo_engine
+    from silostudy.silo.protocol import silo_engine
 
     numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
     doc = bench_study(n)
@@ -36,8 +36,7 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
     study = study_from_dict(doc)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     if settle:
-        with tempfile.TemporaryDirectory() as tmp:
-            filled = fill(study, 1, Path(tmp) / "fill.nc", log=open(os.devnull, "w"))
+        filled = bench_bed(study)
         pos, vel, omega = (filled.position.values, filled.velocity.values,
                            filled.angular_velocity.values)
     else:

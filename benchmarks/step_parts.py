@@ -13,23 +13,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import tempfile
 import time
-from pathlib import Path
 
 import numba
 import numpy as np
-import xarray as xr
 from numba import njit, prange
 
-from silostudy.bench import bench_study
+from silostudy.bench import bench_bed, bench_engine, bench_study
 from silostudy.dem.integrate import drift
 from silostudy.dem.pairs import pair_block
 from silostudy.dem.stepper import compute_forces
 from silostudy.silo.config import study_from_dict
-from silostudy.silo.geometry import silo_walls
-from silostudy.silo.protocol import fill, silo_engine
 
 
 @njit
@@ -73,13 +67,7 @@ def main() -> None:
     a = ap.parse_args()
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))
-    with tempfile.TemporaryDirectory() as tmp:
-        bed = Path(a.bed or Path(tmp) / "fill.nc")
-        if not bed.exists():
-            fill(study, 1, bed, log=open(os.devnull, "w"))
-        f = xr.load_dataset(bed)
-    e = silo_engine(study, f.position.values, f.velocity.values, f.angular_velocity.values,
-                    silo_walls(study.silo_radius))
+    e = bench_engine(study, bench_bed(study, a.bed))
     e.run(300)
     g, p, work = e.bundles()
     c, run = e.contact, e.consts

@@ -36,6 +36,50 @@ def bench_study(n: int, skin: float = 0.1) -> dict:
     }
 
 
+#: the benchmark scenes
+SCENES = ("settled", "discharge")
+#: the discharge scene: orifice diameter (m), bottom's rotation frequency (Hz), sink depth (in d)
+DISCHARGE_ORIFICE, DISCHARGE_FREQUENCY, DISCHARGE_SINK_DEPTH = 0.03, 1.0, 3.0
+
+
+def bench_bed(study, path=None):
+    """The bed of a benchmark study (its fill with seed 1, an xarray Dataset): read from `path`
+    when that exists, else filled (and written to `path` when one is given)."""
+    import xarray as xr
+
+    from .silo.protocol import fill
+
+    if path is not None and Path(path).exists():
+        return xr.load_dataset(path)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(path) if path is not None else Path(tmp) / "fill.nc"
+        fill(study, 1, out, log=open(os.devnull, "w"))
+        return xr.load_dataset(out)
+
+
+def check_scene(scene: str) -> None:
+    if scene not in SCENES:
+        raise ValueError(f"scene: {scene!r} is not one of {', '.join(SCENES)}")
+
+
+def bench_engine(study, bed, scene: str = "settled", **kw):
+    """The engine of a benchmark scene on `bed` (bench_bed): "settled", the closed silo; or
+    "discharge", the orifice open, the bottom turning and the sink below it (the constants
+    above). `kw` go to silo_engine."""
+    from .silo.geometry import silo_walls
+    from .silo.protocol import silo_engine
+
+    check_scene(scene)
+    if scene == "settled":
+        walls, sink = silo_walls(study.silo_radius), None
+    else:
+        walls = silo_walls(study.silo_radius, DISCHARGE_ORIFICE,
+                           2 * math.pi * DISCHARGE_FREQUENCY)
+        sink = -DISCHARGE_SINK_DEPTH * study.diameter
+    return silo_engine(study, bed.position.values, bed.velocity.values,
+                       bed.angular_velocity.values, walls, sink_z=sink, **kw)
+
+
 def print_and_save(figures: dict, path: str | None) -> None:
     """Print a benchmark's figures as JSON and, with a path, write them there too."""
     text = json.dumps(figures, indent=1)
@@ -69,22 +113,14 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
 
     from .dem.walls import WallSet
     from .silo.config import study_from_dict
-    from .silo.geometry import silo_walls
-    from .silo.protocol import fill, silo_engine
 
+    check_scene(scene)
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     study = study_from_dict(bench_study(n, skin))
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:
-        filled = fill(study, 1, Path(tmp) / "fill.nc", log=open(os.devnull, "w"))
+    filled = bench_bed(study)
     setup = time.perf_counter() - t0
-    walls = silo_walls(study.silo_radius)
-    sink = None
-    if scene == "discharge":
-        walls = silo_walls(study.silo_radius, 0.03, 2 * math.pi * 1.0)
-        sink = -3 * study.diameter
-    engine = silo_engine(study, filled.position.values, filled.velocity.values,
-                     filled.angular_velocity.values, walls, sink_z=sink)
+    engine = bench_engine(study, filled, scene)
     engine.run(10)  # compiled already by the fill; warm caches
     grains_before = engine.n
     rebuilds0, rebuild_time0, work0 = engine.rebuilds, engine.rebuild_seconds, engine.particle_steps
