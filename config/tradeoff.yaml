@@ -47,8 +47,12 @@ levers:
   # accuracy regime (4 of 9 runs, all at 1 Hz, overlap above 5% of d); its rung at Rc / d = 6 is
   # the stiffness ladder's 5.46e7
   size_stiff: {kind: size, youngs_modulus: 5.46e+7, rungs: [6.0, 9.0, 16.4], reference: 16.4}
-  # the statistical lever: the base runs' records cut to their first T seconds
+  # the statistical levers, on the base runs: their records cut to the first T seconds (Q's
+  # window then runs from flowrate.skip = 0.2 s to T) ...
   duration: {rungs: [0.6, 0.9, 1.2], reference: 1.2}
+  # ... and the start of Q's window (the flowing rule's skip, s; the window ends at 1.2 s or at
+  # max_fraction): the bias the opening transient leaves in Q, against a late start
+  flow_skip: {rungs: [0.1, 0.2, 0.4], reference: 0.4}
   # the default and reproduce profiles' physics levers at once (Y = 1e7, dt / t_c = 0.04)
   # against both at their references (the size lever is measured on its own: Rc / d = 16.4 with
   # the stiff reference is beyond this machine)

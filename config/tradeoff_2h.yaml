@@ -43,7 +43,11 @@ levers:
   # Rc / d with N scaled to keep the bed's aspect ratio; 16.4 is the paper's (N ~ 30600); not
   # below 6: at Rc / d = 3 the 30 mm orifice would take 86% of the bottom's diameter
   size: {rungs: [6.0, 9.0, 16.4], reference: 16.4}
-  # the statistical lever: the base runs' records cut to their first T seconds
+  # the statistical levers, on the base runs: their records cut to the first T seconds (Q's
+  # window then runs from flowrate.skip = 0.2 s to T) ...
   duration: {rungs: [0.6, 0.9, 1.2], reference: 1.2}
+  # ... and the start of Q's window (the flowing rule's skip, s; the window ends at 1.2 s or at
+  # max_fraction): the bias the opening transient leaves in Q, against a late start
+  flow_skip: {rungs: [0.1, 0.2, 0.4], reference: 0.4}
   # coarse-graining width in grain radii (fields only; the base runs)
   cg_width: {rungs: [0.5, 1.0, 2.0], reference: 0.5}

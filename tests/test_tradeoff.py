@@ -9,8 +9,11 @@ import xarray as xr
 import yaml
 
 from silostudy.silo.config import study_from_dict
-from silostudy.tradeoff import (certified_table, plan_replicates, profile_table, rung_doc,
-                                run_values, simulations, tradeoff_table)
+from silostudy.reduce.intervals import FlowingRule
+from silostudy.tradeoff import (certified_table, check_statistics_levers, plan_replicates,
+                                profile_table, rung_doc, run_values, simulations,
+                                statistics_rung, tradeoff_table)
+from silostudy.validate import ConfigError
 from workflowcopy import SNAKEMAKE, workdir
 
 CONFIG = yaml.safe_load((Path(__file__).parents[1] / "config" / "tradeoff.yaml").read_text())
@@ -70,6 +73,54 @@ def test_rungs_with_the_same_physics_share_one_simulation():
 
 LEVERS = {"dt_fraction": {"rungs": [0.01, 0.1, 0.4], "reference": 0.01}}
 CASES = [(0.03, 0.3), (0.03, 1.0)]
+
+
+def transient_record(q: float, t_steady: float, duration: float = 1.2, dt: float = 1e-3):
+    """A discharge record whose rate is q / 2 before t_steady and q after (kg/s), and its CG
+    summary: the opening transient that the flow_skip lever measures."""
+    t = np.arange(0.0, duration + dt / 2, dt)
+    m = np.where(t < t_steady, 0.5 * q * t, 0.5 * q * t_steady + q * (t - t_steady))
+    dis = xr.Dataset({"discharged_mass": ("time", m), "clog_start": ("clog", np.zeros(0)),
+                      "clog_end": ("clog", np.zeros(0))}, coords={"time": t},
+                     attrs={"total_mass": 10.0 * q * duration, "duration": duration})
+    frames = np.arange(0.2, duration + 1e-9, 0.05)
+    cg = xr.Dataset({"frame_time": ("frame", frames),
+                     "kinetic_pressure_frames": ("frame", 1.0 + frames),
+                     "kinetic_pressure": 1.0 + frames.mean(),
+                     "orifice_volume_fraction_mean": 0.3, "orifice_velocity_z_mean": -0.4})
+    return dis, cg
+
+
+def test_the_window_start_lever_moves_q_by_the_transient_it_keeps_and_gives_no_fields():
+    from silostudy.reduce.flowrate import run_flow_rate
+    q, t_steady = 0.2, 0.3
+    dis, cg = transient_record(q, t_steady)
+    rule = FlowingRule(skip=0.2, max_fraction=0.9)
+    for skip, expected in ((0.4, q), (0.1, (0.5 * q * 0.2 + q * 0.9) / 1.1)):
+        d, r, fields, scale = statistics_rung("flow_skip", skip, dis, cg, rule)
+        assert r.skip == skip and r.max_fraction == rule.max_fraction and scale == 1.0
+        assert run_flow_rate(d, r)[0].value == pytest.approx(expected, rel=1e-9)
+        assert all(np.isnan(v) for v in fields.values())
+    # the duration lever: the record and the <p_k> frames cut, the cost scaled
+    d, r, fields, scale = statistics_rung("duration", 0.6, dis, cg, rule)
+    assert r == rule and scale == pytest.approx(0.5) and float(d.time[-1]) <= 0.6 + 1e-9
+    assert fields["kinetic_pressure"] == pytest.approx(1.0 + np.arange(0.2, 0.6 + 1e-9, 0.05).mean())
+    assert np.isnan(fields["orifice_velocity_z_mean"])
+    # any other lever: the run as it is
+    d, r, fields, scale = statistics_rung("youngs_modulus", 1e7, dis, cg, rule)
+    assert d is dis and r == rule and fields["orifice_volume_fraction_mean"] == 0.3
+
+
+def test_statistics_rungs_outside_the_record_are_refused_naming_the_key():
+    base = dict(BASE, discharge=dict(BASE["discharge"], duration=1.2),
+                flowrate={"skip": 0.2, "max_fraction": 0.6})
+    check_statistics_levers(base, {"flow_skip": {"rungs": [0.1, 0.4], "reference": 0.4},
+                                   "duration": {"rungs": [0.6, 1.2], "reference": 1.2}})
+    with pytest.raises(ConfigError, match=r"levers.flow_skip.rungs': \[1.15\]; allowed: from 0 to 1.1 s"):
+        check_statistics_levers(base, {"flow_skip": {"rungs": [0.1, 1.15], "reference": 0.1}})
+    with pytest.raises(ConfigError, match=r"levers.short.rungs': \[0.25, 1.5\]; allowed: from 0.3 to 1.2"):
+        check_statistics_levers(base, {"short": {"kind": "duration", "rungs": [0.25, 1.5, 1.2],
+                                                 "reference": 1.2}})
 
 
 def values_of(q_ref, shift, sd, n, rng, cost=10.0):
@@ -250,6 +301,7 @@ SMOKE = {
     "targets": {"Q": {"D22mm_f0.5Hz": 0.001}},
     "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02},
                "duration": {"rungs": [0.2, 0.4], "reference": 0.4},
+               "flow_skip": {"rungs": [0.05, 0.15], "reference": 0.15},
                "cg_width": {"rungs": [0.5, 1.0], "reference": 1.0},
                # trips the overlap guard in the fill (recorded as unstable, not a failed job)
                "youngs_modulus": {"rungs": [5e6, 2e5], "reference": 5e6}},
@@ -271,6 +323,9 @@ def test_smoke_trade_study_through_snakemake(tmp_path):
     e = table.sel(rung="dt_fraction=0.2")
     assert np.all(np.isfinite(e.Q_error.values)) and np.all(np.isfinite(e.Q_error_ci95.values))
     assert np.isfinite(table.contrast_error.sel(rung="dt_fraction=0.2")).all()
+    # the window's start: Q of the base runs, no fields
+    skip = table.sel(rung="flow_skip=0.05")
+    assert np.isfinite(skip.Q_error.values).all() and np.isnan(skip.kinetic_pressure_error).all()
     cert = xr.load_dataset(out / "certified.nc")
     assert cert.cheapest_rung.dims == ("quantity", "lever", "within")
     assert (out / "profiles.md").read_text().startswith("| quantity |")

@@ -9,7 +9,11 @@ Rungs. A lever moves one setting of the base study:
   lever spec may also set `youngs_modulus` (the ladder at another stiffness, dt scaled as in
   the stiffness lever: the paper's silo overlaps too much at the base's soft Y);
 - `duration`: the discharge record cut to its first T seconds (the statistical lever: the
-  base runs themselves, no new simulation);
+  base runs themselves, no new simulation); Q's averaging window then runs from the flowing
+  rule's `skip` to T;
+- `flow_skip`: the start of Q's averaging window (the flowing rule's `skip`, s) on the base
+  runs: the bias that the opening transient leaves in Q (no field quantities: the snapshots
+  start at a fixed time);
 - `cg_width`: the coarse-graining width in grain radii (the base runs' fields only);
 - `combined`: rung k sets several levers at once (`settings[k]`, e.g. every lever of the default
   and reproduce profiles, and all of them at their references), because levers interact.
@@ -42,7 +46,7 @@ from .scene import material_from
 from .silo.config import case_label, study_from_dict
 
 #: levers that reuse the base simulation (no new runs)
-NO_SIMULATION = ("cg_width", "duration")
+NO_SIMULATION = ("cg_width", "duration", "flow_skip")
 #: the paired quantities: (name, per-run variable in the entries, kind)
 QUANTITIES = (("Q", "ratio"), ("kinetic_pressure", "ratio"),
               ("orifice_volume_fraction_mean", "ratio"), ("orifice_velocity_z_mean", "ratio"))
@@ -270,6 +274,58 @@ def run_files(root: str, sim: str, case: str, seed: int, width: float):
             Path(root) / "cg" / sim / f"w{width:g}" / case / run / "kinetic_pressure.nc")
 
 
+#: the field quantities of a run (its CG summary)
+FIELDS = ("kinetic_pressure", "orifice_volume_fraction_mean", "orifice_velocity_z_mean")
+
+
+def statistics_rung(kind: str, value: float, dis: xr.Dataset, cg: xr.Dataset, rule):
+    """One run as a rung of a lever that only changes its reduction sees it: (discharge record,
+    flowing rule, {field quantity: value}, share of the run's cost). `duration`: the record and
+    the <p_k> frames cut to the first `value` s (the time-averaged orifice maps cannot be cut:
+    NaN); `flow_skip`: the flowing rule's skip set to `value` s (fields NaN: the snapshots start
+    at a fixed time, so they would not move); any other kind: the run as it is."""
+    from dataclasses import replace
+
+    fields = {k: float(cg[k]) for k in FIELDS}
+    scale = 1.0
+    if kind == "duration":
+        dis = dis.sel(time=slice(0.0, value + 1e-9))
+        scale = value / float(dis.attrs["duration"])
+        early = cg.frame_time.values <= value + 1e-9
+        pk = cg.kinetic_pressure_frames.values[early]
+        fields = {k: np.nan for k in FIELDS}
+        fields["kinetic_pressure"] = float(pk.mean()) if len(pk) else np.nan
+    elif kind == "flow_skip":
+        rule = replace(rule, skip=float(value))
+        fields = {k: np.nan for k in FIELDS}
+    return dis, rule, fields, scale
+
+
+def check_statistics_levers(base: dict, levers: dict) -> None:
+    """The rungs of the levers that cut the base runs' records must lie inside them: a
+    `duration` rung after the flowing rule's skip and at most the discharge's duration, a
+    `flow_skip` rung at least min_flowing_time before its end (ConfigError naming the key)."""
+    from .reduce.intervals import FlowingRule
+    from .validate import ConfigError
+
+    rule = FlowingRule.of(base.get("flowrate"))
+    duration = float(study_from_dict(copy.deepcopy(base)).duration)
+    for lever, spec in levers.items():
+        kind = kind_of(lever, spec)
+        if kind == "duration":
+            lo, hi = rule.skip + rule.min_flowing_time, duration
+        elif kind == "flow_skip":
+            lo, hi = 0.0, duration - rule.min_flowing_time
+        else:
+            continue
+        bad = [v for v in spec["rungs"] if not lo <= float(v) <= hi]
+        if bad:
+            raise ConfigError(f"key 'levers.{lever}.rungs': {bad}; allowed: from {lo:g} to "
+                              f"{hi:g} s (the base's discharge duration {duration:g} s, flowing "
+                              f"rule skip {rule.skip:g} s, min_flowing_time "
+                              f"{rule.min_flowing_time:g} s)")
+
+
 def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list, seeds: list,
                  root: str, flowrate: dict) -> list[dict]:
     """The entries of `run_values` from the files of the runs (sim, case label, replicate,
@@ -304,26 +360,11 @@ def read_entries(runs: list, levers: dict, rung_sim: dict[str, str], cases: list
                                     "unstable": 1.0, "problem": problem, "core_seconds": core,
                                     "dt_over_tc": dt_over_tc})
                     continue
-                dis = xr.load_dataset(discharge_nc)
-                scale = 1.0
-                if kind == "duration":
-                    dis = dis.sel(time=slice(0.0, value + 1e-9))
-                    scale = value / float(dis.attrs["duration"])
-                cg = xr.load_dataset(cg_nc)
-                fields = {k: float(cg[k]) for k in ("kinetic_pressure",
-                                                    "orifice_volume_fraction_mean",
-                                                    "orifice_velocity_z_mean")}
-                if kind == "duration":
-                    # <p_k> over the frames of the first T seconds; the time-averaged orifice
-                    # maps cannot be cut: no value
-                    early = cg.frame_time.values <= value + 1e-9
-                    pk = cg.kinetic_pressure_frames.values[early]
-                    fields = {"kinetic_pressure": float(pk.mean()) if len(pk) else np.nan,
-                              "orifice_volume_fraction_mean": np.nan,
-                              "orifice_velocity_z_mean": np.nan}
+                dis, run_rule, fields, scale = statistics_rung(
+                    kind, value, xr.load_dataset(discharge_nc), xr.load_dataset(cg_nc), rule)
                 entries.append({
                     "lever": lever, "value": value, "case": j, "replicate": r, "unstable": 0.0,
-                    "Q": run_flow_rate(dis, rule)[0].value, **fields,
+                    "Q": run_flow_rate(dis, run_rule)[0].value, **fields,
                     "particle_steps": float(dis.attrs["particle_steps"]) * scale,
                     "core_seconds": core * scale,
                     "dt_over_tc": dt_over_tc,

@@ -3,7 +3,7 @@
 import yaml
 
 from silostudy.silo.config import case_label, study_from_dict
-from silostudy.tradeoff import kind_of, rungs_of, simulations
+from silostudy.tradeoff import check_statistics_levers, kind_of, rungs_of, simulations
 from silostudy.validate import ConfigError
 
 TROOT = f"results/{config['study']}"
@@ -21,6 +21,7 @@ try:
     if REPS["max"] > len(SEEDS):
         raise ConfigError(f"key 'replicates.max': {REPS['max']}; allowed: at most the number of "
                           f"base.fill.seeds ({len(SEEDS)})")
+    check_statistics_levers(BASE, LEVERS)
     SIMS, RUNG_SIM = simulations(BASE, LEVERS)
     for doc in SIMS.values():
         study_from_dict(dict(doc))

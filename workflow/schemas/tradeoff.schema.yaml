@@ -39,7 +39,7 @@ $defs:
     additionalProperties: false
     required: [rungs, reference]
     properties:
-      kind: {enum: [youngs_modulus, dt_fraction, size, duration, combined, cg_width]}
+      kind: {enum: [youngs_modulus, dt_fraction, size, duration, flow_skip, combined, cg_width]}
       rungs: {type: array, items: {type: number, minimum: 0}, minItems: 2}
       reference: {type: number, minimum: 0}
       restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "dt_fraction ladders: the material's e"}

@@ -11,7 +11,11 @@ from .style import plt, save
 LABELS = {"youngs_modulus": "Young's modulus Y (Pa), dt / t_c kept",
           "dt_fraction": "time step dt / t_collision", "size": "silo size Rc / d (N ~ (Rc/d)^3)",
           "duration": "discharge duration (s): statistics only", "combined": "levers combined",
-          "cg_width": "coarse-graining width / grain radius"}
+          "cg_width": "coarse-graining width / grain radius",
+          "flow_skip": "start of Q's averaging window (s): statistics only"}
+#: levers drawn against their rung values (all rungs cost the same: the base runs)
+BY_VALUE = {"cg_width": "width / grain radius (fields of the base runs)",
+            "flow_skip": "start of Q's averaging window, skip (s) (Q of the base runs)"}
 
 
 #: the widest error axis (%) of a lever's panel
@@ -56,11 +60,13 @@ def error_vs_cost(table: xr.Dataset, path):
         if kind == "cg_width":
             series = [(q, c) for q in ("kinetic_pressure", "orifice_volume_fraction_mean",
                                        "orifice_velocity_z_mean") for c in cases[-1:]]
+        elif kind == "flow_skip":
+            series = [("Q", c) for c in cases]
         else:
             series = [("Q", c) for c in cases] + [("kinetic_pressure", cases[-1])]
         centres = []
         for k, (name, case) in enumerate(series):
-            x = (sel.value.values if kind == "cg_width"
+            x = (sel.value.values if kind in BY_VALUE
                  else sel.particle_steps.sel(case=case).values)[keep]
             y = 100 * sel[f"{name}_error"].sel(case=case).values[keep]
             centres.extend(y[np.isfinite(y)])
@@ -70,13 +76,15 @@ def error_vs_cost(table: xr.Dataset, path):
                         label=f"{name.replace('_mean', '')} {case}")
         if kind not in ("cg_width",):
             for c in sel.contrast.values:
-                x = np.nansum(sel.particle_steps.values, axis=1)[keep]
+                x = (sel.value.values if kind in BY_VALUE
+                     else np.nansum(sel.particle_steps.values, axis=1))[keep]
                 y = 100 * sel.contrast_error.sel(contrast=c).values[keep]
                 e = 100 * sel.contrast_error_ci95.sel(contrast=c).values[keep]
                 ax.errorbar(x, y, yerr=np.where(np.isfinite(e), e, 0.0), fmt="D:", capsize=2,
                             color="k", label=f"contrast {c} (difference; cost of both runs)")
                 centres.extend(y[np.isfinite(y)])
-            for xi, v in zip(sel.particle_steps.isel(case=0).values[keep], sel.value.values[keep]):
+            steps = sel.particle_steps.isel(case=0).values[keep]
+            for xi, v in zip(steps if kind not in BY_VALUE else [], sel.value.values[keep]):
                 ax.annotate(f"{v:g}", (xi, 0), fontsize=7, textcoords="offset points",
                             xytext=(2, -10))
         title = _label(lever, table)
@@ -99,12 +107,11 @@ def error_vs_cost(table: xr.Dataset, path):
             ax.text(0.99, 0.02, f"axis cut at +-{lim:.0f}%: longer bars run off", fontsize=6,
                     ha="right", va="bottom", transform=ax.transAxes, color="0.3")
         ax.set_xscale("log")
-        if kind == "cg_width":
+        if kind in BY_VALUE:
             ax.xaxis.set_major_formatter(ScalarFormatter())
             ax.xaxis.set_minor_formatter(ScalarFormatter())
         ax.tick_params(axis="x", which="minor", labelsize=6)
-        ax.set_xlabel("cost: particle-steps per run (rung values annotated)" if kind != "cg_width"
-                      else "width / grain radius (fields of the base runs)")
+        ax.set_xlabel(BY_VALUE.get(kind, "cost: particle-steps per run (rung values annotated)"))
         ax.set_ylabel("error vs the reference rung (%)")
         ax.set_title(title, fontsize=9)
         ax.legend(fontsize=6, loc="best")
