@@ -8,11 +8,11 @@ import pytest
 import xarray as xr
 import yaml
 
-from silostudy.silo.config import study_from_dict
 from silostudy.reduce.intervals import FlowingRule
-from silostudy.tradeoff import (certified_table, check_statistics_levers, plan_replicates,
-                                profile_table, rung_doc, run_values, simulations,
-                                statistics_rung, tradeoff_table)
+from silostudy.silo.config import study_from_dict
+from silostudy.tradeoff import (certified_table, check_statistics_levers, fresh_core_seconds,
+                                plan_replicates, profile_table, rung_doc, run_values,
+                                simulations, statistics_rung, tradeoff_table)
 from silostudy.validate import ConfigError
 from workflowcopy import SNAKEMAKE, workdir
 
@@ -173,6 +173,8 @@ def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
     plan, _, cost = plan_replicates(values, LEVERS, targets, 3, 20,
                                     (spent + 1.5 * per_replicate) / 3600, rung_sim)
     assert set(plan.values()) == {4} and cost <= spent + 1.5 * per_replicate
+    # run afresh, the plan costs its fills at the recorded mean per fill: 4 of 3 pilot fills
+    assert fresh_core_seconds(values, rung_sim, plan) == pytest.approx(spent * 4 / 3)
 
 
 def test_plan_keeps_the_replicates_already_run_when_the_budget_is_smaller(rng):

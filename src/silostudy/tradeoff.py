@@ -414,6 +414,22 @@ def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     return need
 
 
+def simulation_costs(values: xr.Dataset, rung_sim: dict[tuple, str]) -> dict[str, float]:
+    """{simulation: core-seconds of one fill of it, all cases}, from the mean of its runs."""
+    per_run = finite_mean(values["core_seconds"].values, axis=2)      # (rung, case)
+    names = list(values.rung.values)
+    return {sim: float(np.nansum(per_run[names.index(f"{lever}={value:g}")]))
+            for (lever, value), sim in rung_sim.items()}
+
+
+def fresh_core_seconds(values: xr.Dataset, rung_sim: dict[tuple, str],
+                       plan: dict[str, int]) -> float:
+    """What the planned fills would cost run afresh (core-seconds), at the mean cost of the
+    runs recorded so far: the study's size, however many sittings it took."""
+    cost = simulation_costs(values, rung_sim)
+    return float(sum(n * cost[sim] for sim, n in plan.items() if np.isfinite(cost[sim])))
+
+
 def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
                     max_replicates: int, budget_core_hours: float,
                     rung_sim: dict[tuple, str], already: dict[str, int] | None = None
@@ -424,12 +440,7 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     keeps those even where a smaller budget would have stopped short of them (the budget
     decides only the fills still to run; Stein's rule still reads the pilot alone)."""
     need = lever_needs(values, levers, targets, pilot, max_replicates)
-    per_run = finite_mean(values["core_seconds"].values, axis=2)      # (rung, case)
-    names = list(values.rung.values)
-    sim_cost: dict[str, float] = {}
-    for (lever, value), sim in rung_sim.items():
-        c = float(np.nansum(per_run[names.index(f"{lever}={value:g}")]))
-        sim_cost[sim] = c
+    sim_cost = simulation_costs(values, rung_sim)
     spent = float(np.nansum(values["core_seconds"].values))
     bad = bad_rungs(values)
     sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]

@@ -3,8 +3,8 @@ import sys
 
 import yaml
 
-from silostudy.tradeoff import (bad_rungs, fills_on_disk, plan_replicates, read_entries,
-                                run_values)
+from silostudy.tradeoff import (bad_rungs, fills_on_disk, fresh_core_seconds, plan_replicates,
+                                read_entries, run_values)
 
 sys.stderr = log = open(snakemake.log[0], "w")
 p = snakemake.params
@@ -25,6 +25,9 @@ budget = p.replicates["budget_core_hours"]
 print(f"planned cost {cost / 3600:.3g} of {budget} core-hours"
       + (" (the fills already run exceed the budget: none added)" if cost > budget * 3600 else ""),
       file=log)
+fresh = fresh_core_seconds(values, rung_sim, plan)
+print(f"the planned fills run afresh: {fresh / 3600:.3g} core-hours, ~{fresh / 7200:.2g} h of wall "
+      "time with -j2 (at the mean cost of the runs recorded so far)", file=log)
 bad = bad_rungs(values)
 for lever, n in need.items():
     rungs = [f"{lever}={float(v):g}" for v in levers[lever]["rungs"]]
