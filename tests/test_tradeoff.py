@@ -151,7 +151,12 @@ def test_paired_errors_cancel_the_fill_and_the_certified_table_takes_the_cheapes
     big = q.sel(within=0.01)
     assert float(big.core_seconds) == pytest.approx(100.0)
     assert float(q.reference_core_seconds) == pytest.approx(1000.0)
-    assert "| Q D30mm_f0.3Hz | dt_fraction | 0.1 (" in profile_table(cert)
+    text = profile_table(cert)
+    assert "| Q D30mm_f0.3Hz | dt_fraction | 0.1 (" in text
+    # the orifice means were not given: not measured by the lever, so not "uncertified" either
+    assert bool(cert.measured.sel(quantity="Q D30mm_f0.3Hz", lever="dt_fraction"))
+    assert not cert.measured.sel(quantity="orifice_velocity_z_mean D30mm_f0.3Hz").any()
+    assert "orifice_velocity_z_mean" not in text
 
 
 def test_an_error_larger_than_its_interval_is_not_certified_and_noise_is_not_resolved(rng):

@@ -532,8 +532,11 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
     err = np.full(shape, np.nan)
     ci = np.full(shape, np.nan)
     ref_cost = np.full((len(rows), len(levers)), np.nan)
+    measured = np.zeros((len(rows), len(levers)), bool)
     for a, (_label, e, h, cost, ps, bad) in enumerate(rows):
         for m, lv in enumerate(levers):
+            measured[a, m] = any(np.isfinite(e[k]) for k in range(len(names))
+                                 if lever[k] == lv and not reference[k])
             refs = [k for k in range(len(names)) if lever[k] == lv and reference[k]]
             if refs:
                 ref_cost[a, m] = cost[refs[0]]
@@ -562,6 +565,9 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
          "core_seconds": (dims, cost_s, {"units": "s", "long_name": "cost of a run at that rung"}),
          "reference_core_seconds": (("quantity", "lever"), ref_cost,
                                     {"units": "s", "long_name": "cost of a run at the reference"}),
+         "measured": (("quantity", "lever"), measured,
+                      {"long_name": "the lever gives this quantity an error at some rung (the "
+                                    "statistical levers do not give every quantity)"}),
          "particle_steps": (dims, steps, {"units": "1", "long_name": "per run"}),
          "error": (dims, err, {"units": "1", "long_name": "paired error of that rung"}),
          "error_ci95": (dims, ci, {"units": "1", "long_name": "its 95% half-width"})},
@@ -590,15 +596,19 @@ def unstable_text(table: xr.Dataset) -> str:
 def profile_table(certified: xr.Dataset) -> str:
     """The README's 'which setting for which question' table, from certified.nc (markdown): per
     quantity and lever with a certified rung, the cheapest at each tolerance with its error and
-    cost (a run at the reference costs the last column); then, per quantity, the levers with no
-    rung certified even within the widest tolerance."""
+    cost (a run at the reference costs the last column); then, per quantity, the levers that
+    measure it with no rung certified even within the widest tolerance."""
     tols = [f"{t:.0%}" for t in certified.within.values]
     lines = ["| quantity | lever | " + " | ".join(f"within {t}" for t in tols)
              + " | reference run |", "|---|---|" + "---|" * len(tols) + "---|"]
     uncertified: dict[str, list[str]] = {}
+    measuring: dict[str, int] = {}
     for q in certified.quantity.values:
         for lv in certified.lever.values:
             c = certified.sel(quantity=q, lever=lv)
+            if "measured" in c and not bool(c.measured):
+                continue                    # e.g. the window's start gives Q alone
+            measuring[str(q)] = measuring.get(str(q), 0) + 1
             if set(c.cheapest_rung.values.tolist()) == {"none"}:
                 uncertified.setdefault(str(q), []).append(str(lv))
                 continue
@@ -612,11 +622,11 @@ def profile_table(certified: xr.Dataset) -> str:
             lines.append(f"| {q} | {lv} | " + " | ".join(cells)
                          + f" | {float(c.reference_core_seconds):.0f} core-s |")
     if uncertified:
-        n_levers = certified.sizes["lever"]
         widest = tols[-1]
         lines += ["", f"No rung certified within {widest}: " + "; ".join(
-            f"{q} ({'any lever' if len(lv) == n_levers else ', '.join(lv)})"
-            for q, lv in uncertified.items()) + "."]
+            f"{q} ({'any lever' if len(lv) == measuring[q] else ', '.join(lv)})"
+            for q, lv in uncertified.items()) + " (levers that give a quantity no error, as the "
+            "statistical ones for some, are not listed)."]
     if certified.attrs.get("unstable"):
         lines += ["", f"Went bad (recorded as unstable, never certified; where a lever's "
                       f"reference went bad, none of its rungs is certified at that case): "
