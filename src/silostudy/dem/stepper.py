@@ -1,7 +1,5 @@
 """The fused step loop (Numba, parallel over grains): drift, forces, kick, for many steps per call.
 
-Two passes over the grains a step: the grain-grain pass over blocks of rows, then one pass per
-grain that sums its forces, adds the walls and gravity, kicks, and drifts it into the next step.
 `advance` returns early, after a drift, as soon as some grain has moved more than half the skin
 since the last neighbour-list build; the caller rebuilds the list and calls again with
 `start_mid=True`, which finishes that step (forces and kick) before going on. So a run is the same
