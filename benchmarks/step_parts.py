@@ -35,7 +35,7 @@ def pairs_loop(reps, g, p, c, run, acc):
 @njit
 def forces_loop(reps, g, p, walls, c, run, work):
     for _ in range(reps):
-        compute_forces(g, p, walls, c, run, work, 0.0, False)
+        compute_forces(g, p, walls, c, run, work, 0.0)
 
 
 @njit(parallel=True)

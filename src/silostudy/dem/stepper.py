@@ -23,24 +23,15 @@ from .walls import wall_forces_on_grain
 
 
 @kernel(parallel=True)
-def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
+def compute_forces(g, p, walls, c, run, work, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
     work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks),
     zero on entry; the pass that sums them per grain leaves them zero again (one pass over them
     a step instead of two). With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused
-    into the same pass, and with `then_drift` also the next step's drift (integrate.drift, by
-    kick_dt): one pass over the grains a step instead of two, the same operations per grain in
-    the same order. Returns how many grains the drift moved past half the skin (0 without it).
+    into the same pass.
     """
     n = g.pos.shape[0]
-    pos = g.pos
-    omega = g.omega
-    vpred = g.vpred
-    wpred = g.wpred
-    inv_inertia = g.inv_inertia
-    pos_build = work.pos_build
-    limit2 = run.limit2
     acc = work.acc
     force = g.force
     torque = g.torque
@@ -57,7 +48,6 @@ def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
     gy = run.gy
     gz = run.gz
     blocks = acc.shape[0]
-    moved = 0
     for b in prange(blocks):
         lo = b * n // blocks
         hi = (b + 1) * n // blocks
@@ -108,40 +98,28 @@ def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
             vel[i, 0] += h * fx
             vel[i, 1] += h * fy
             vel[i, 2] += h * fz
-            if then_drift:
-                moved += drift(i, kick_dt, pos, vel, omega, vpred, wpred, force, torque,
-                               inv_mass, inv_inertia, pos_build, limit2)
-    return moved
 
 
 @kernel(parallel=True)
 def advance(nsteps, start_mid, g, p, walls, c, run, work):
-    """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild).
-
-    A step's drift is fused into the force pass of the step before it (compute_forces), except
-    for the call's first step: a call ends on a whole step, with nothing drifted ahead."""
+    """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
     n = g.pos.shape[0]
     pos, vel, omega, vpred, wpred = g.pos, g.vel, g.omega, g.vpred, g.wpred
     force, torque, inv_mass, inv_inertia = g.force, g.torque, g.inv_mass, g.inv_inertia
     pos_build = work.pos_build
     dt = run.dt
     limit2 = run.limit2
-    has_quat = g.quat.shape[0] > 0
-    if not start_mid:
-        moved = 0
-        for i in prange(n):
-            moved += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                           inv_inertia, pos_build, limit2)
-        if has_quat:
-            rotate_quaternions(g.quat, omega, dt)
-        if moved > 0:
-            return 0, True
+    done = 0
     for s in range(nsteps):
-        ahead = s + 1 < nsteps
-        moved = compute_forces(g, p, walls, c, run, work, dt, ahead)
-        if ahead:
-            if has_quat:
+        if s > 0 or not start_mid:
+            moved = 0
+            for i in prange(n):
+                moved += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                               inv_inertia, pos_build, limit2)
+            if g.quat.shape[0] > 0:
                 rotate_quaternions(g.quat, omega, dt)
             if moved > 0:
-                return s + 1, True
-    return nsteps, False
+                return done, True
+        compute_forces(g, p, walls, c, run, work, run.dt)
+        done += 1
+    return done, False
