@@ -166,6 +166,20 @@ def test_an_error_larger_than_its_interval_is_not_certified_and_noise_is_not_res
                                       within=0.01).values) == "none"
 
 
+def test_the_profiles_say_which_precision_targets_the_levers_reached(rng):
+    target = {"Q D30mm_f0.3Hz": 0.015}
+    tight = certified_table(tradeoff_table(values_of(0.3, [0.0, -0.004, -0.08], 0.003, 8, rng),
+                                           LEVERS, target))
+    assert "Q D30mm_f0.3Hz +-1.5%: reached by dt_fraction; not reached by none" in \
+        profile_table(tight)
+    # 5% paired scatter and 3 fills: the half-width is far above 1.5%, and the text says so
+    loose = tradeoff_table(values_of(0.3, [0.0, 0.0, -0.08], 0.05, 3, rng), LEVERS, target)
+    widest = float(loose.Q_error_ci95.sel(case="D30mm_f0.3Hz").max())
+    assert widest > 0.015
+    assert (f"reached by no lever; not reached by dt_fraction (up to +-{widest:.1%}, 3 pairs)"
+            in profile_table(certified_table(loose)))
+
+
 def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
     values = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 3, rng)
     rung_sim = {("dt_fraction", v): f"dt-{v:g}" for v in LEVERS["dt_fraction"]["rungs"]}

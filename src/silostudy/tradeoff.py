@@ -576,7 +576,41 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
                 "within": ("within", np.array(tolerances),
                            {"units": "1", "long_name": "tolerance: the error's interval within +-"})},
         attrs={"rule": "a rung is certified at tolerance t when |error| + half-width <= t",
-               "unstable": unstable_text(table)})
+               "unstable": unstable_text(table), "targets": targets_text(table)})
+
+
+def targets_text(table: xr.Dataset) -> str:
+    """Which levers reached the study's precision targets (the attrs `target_<quantity> <case>`:
+    95% half-widths of the paired error) at every rung that has an error, and which fell short,
+    with their widest half-width and fewest pairs ('' without targets)."""
+    lever = table.lever.values
+    reference = table.reference.values
+    bad = (table["unstable_runs"].values.sum(axis=1) > 0 if "unstable_runs" in table
+           else np.zeros(table.sizes["rung"], bool))
+    parts = []
+    for key, h in table.attrs.items():
+        if not key.startswith("target_"):
+            continue
+        q, case = key[len("target_"):].split(" ", 1)
+        if f"{q}_error_ci95" not in table or case not in table.case.values:
+            continue
+        half = table[f"{q}_error_ci95"].sel(case=case).values
+        pairs = table[f"{q}_error_n"].sel(case=case).values
+        met, short = [], []
+        for lv in dict.fromkeys(lever):
+            k = [i for i in range(len(lever)) if lever[i] == lv and not reference[i]
+                 and not bad[i] and np.isfinite(half[i])]
+            if not k:
+                continue
+            worst = max(half[i] for i in k)
+            if worst <= float(h):
+                met.append(lv)
+            else:
+                short.append(f"{lv} (up to +-{worst:.1%}, {int(min(pairs[i] for i in k))} pairs)")
+        parts.append(f"{q} {case} +-{float(h):.1%}: reached by "
+                     f"{', '.join(met) if met else 'no lever'}; not reached by "
+                     f"{', '.join(short) if short else 'none'}")
+    return "; ".join(parts)
 
 
 def unstable_text(table: xr.Dataset) -> str:
@@ -627,6 +661,10 @@ def profile_table(certified: xr.Dataset) -> str:
             f"{q} ({'any lever' if len(lv) == measuring[q] else ', '.join(lv)})"
             for q, lv in uncertified.items()) + " (levers that give a quantity no error, as the "
             "statistical ones for some, are not listed)."]
+    if certified.attrs.get("targets"):
+        lines += ["", "Precision targets (the 95% half-width of the paired error that Stein's rule "
+                      "planned fills for; where one is not reached, the budget or the cap of "
+                      f"replicates.max stopped short): {certified.attrs['targets']}."]
     if certified.attrs.get("unstable"):
         lines += ["", f"Went bad (recorded as unstable, never certified; where a lever's "
                       f"reference went bad, none of its rungs is certified at that case): "
