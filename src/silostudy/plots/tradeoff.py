@@ -49,8 +49,12 @@ def error_vs_cost(table: xr.Dataset, path):
     levers = list(dict.fromkeys(table.lever.values.tolist()))
     ncol = 2 if len(levers) > 1 else 1
     nrow = -(-len(levers) // ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(6.2 * ncol, 4.0 * nrow), squeeze=False)
+    # the tight layout (not the style's constrained one) leaves the shared legend and the title
+    # above the panels, where bbox_inches="tight" keeps them
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.2 * ncol, 4.0 * nrow), squeeze=False,
+                             layout="tight")
     cases = list(table.case.values)
+    shared = None
     for ax, lever in zip(axes.ravel(), levers):
         kind = table.attrs.get(f"kind_{lever}", lever)
         sel = table.isel(rung=np.nonzero((table.lever == lever).values)[0])
@@ -114,9 +118,16 @@ def error_vs_cost(table: xr.Dataset, path):
         ax.set_xlabel(BY_VALUE.get(kind, "cost: particle-steps per run (rung values annotated)"))
         ax.set_ylabel("error vs the reference rung (%)")
         ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=6, loc="best")
+        if kind in BY_VALUE:             # its own series: its own legend
+            ax.legend(fontsize=6, loc="best")
+        elif shared is None:              # the same series in every other panel: one legend
+            shared = ax.get_legend_handles_labels()
     for ax in axes.ravel()[len(levers):]:
         ax.set_axis_off()
     fig.suptitle("Speed-accuracy trade: paired errors (95% intervals) versus cost; grey bands: "
-                 "within 5%, 2%, 1%; red x: a rung whose runs went bad (no error)", fontsize=10)
+                 "within 5%, 2%, 1%; red x: a rung whose runs went bad (no error)", fontsize=10,
+                 y=1.0 + 0.14 / nrow)            # above the shared legend
+    if shared is not None:
+        fig.legend(*shared, loc="lower center", bbox_to_anchor=(0.5, 0.99), ncol=3, fontsize=8,
+                   frameon=False)
     return save(fig, path)
