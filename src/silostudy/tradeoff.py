@@ -582,7 +582,8 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
 def targets_text(table: xr.Dataset) -> str:
     """Which levers reached the study's precision targets (the attrs `target_<quantity> <case>`:
     95% half-widths of the paired error) at every rung that has an error, and which fell short,
-    with their widest half-width and fewest pairs ('' without targets)."""
+    with their widest half-width and fewest pairs ('' without targets). The CG width is not a
+    setting of a run (NOT_SETTINGS): its Q is the base's, its errors are not sampling."""
     lever = table.lever.values
     reference = table.reference.values
     bad = (table["unstable_runs"].values.sum(axis=1) > 0 if "unstable_runs" in table
@@ -597,7 +598,7 @@ def targets_text(table: xr.Dataset) -> str:
         half = table[f"{q}_error_ci95"].sel(case=case).values
         pairs = table[f"{q}_error_n"].sel(case=case).values
         met, short = [], []
-        for lv in dict.fromkeys(lever):
+        for lv in (lv for lv in dict.fromkeys(lever) if lv not in NOT_SETTINGS):
             k = [i for i in range(len(lever)) if lever[i] == lv and not reference[i]
                  and not bad[i] and np.isfinite(half[i])]
             if not k:
