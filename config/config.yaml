@@ -10,13 +10,13 @@
 # What the trade study measured of these trades (README, "Speed and accuracy";
 # results/tradeoff/certified.nc of `snakemake -j2 tradeoff --configfile config/tradeoff.yaml`,
 # Rc/d = 6, 3-7 fills, paired errors with 95% intervals): Y = 1e7 Pa keeps Q at 5.2 d within 5%
-# of the paper's stiffness at 1 Hz (-1.4% +- 2.0%) but raises <p_k> by 9-13% (resolved);
-# dt / t_c = 0.04 is not resolved from 0.01 either way (+-7% on Q at 5.2 d, not certified);
+# of the paper's stiffness at 1 Hz (-1.1% +- 2.1%) but raises <p_k> by 9-13% (resolved);
+# dt / t_c = 0.04 is not resolved from 0.01 either way (+-5% on Q at 5.2 d, not certified);
 # both at once against the paper's Y at dt / t_c = 0.01 (7 fills): Q +4-5% +- 4.5-7.5% (not
 # resolved), <p_k> +14-16% +- 5-7% (resolved); Rc/d = 6 and 9 move <p_k> and V_z at the orifice
 # by 9-20% against the paper's 16.4 (resolved; V_z +14-17% at Rc/d = 6 also at Y = 5.46e7 Pa),
-# Q by less than its +-3.5-7% interval; flowrate.skip = 0.2 s reads Q at 2.9 d low by 8.1% +-
-# 4.0% against a start at 0.4 s (resolved), at 5.2 d by at most 1.1% +- 1.2% (not resolved).
+# Q by less than its +-3.5-7% interval; flowrate.skip = 0.2 s against a start at 0.4 s: Q at
+# 5.2 d within 2% (+0.1% +- 1.0% at 0.3 Hz), at 2.9 d -2.2% +- 9.7% (not resolved).
 study: default
 material:
   youngs_modulus: 1.0e+7     # Pa
@@ -49,7 +49,7 @@ sweep:
   replicates: 1
   snapshot_runs: all        # every run writes snapshots: <p_k>(D, f) needs them all
 flowrate:
-  skip: 0.2                  # s (small orifices: see the header's trade-study note)
+  skip: 0.2                  # s (the trade study's window-start lever: see the header)
   max_fraction: 0.7
 figures:
   fig3_frequencies: [0.0, 0.3, 1.0]
