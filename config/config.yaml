@@ -11,7 +11,7 @@
 # results/tradeoff/certified.nc of `snakemake -j2 tradeoff --configfile config/tradeoff.yaml`,
 # Rc/d = 6, 3-7 fills, paired errors with 95% intervals): Y = 1e7 Pa keeps Q at 5.2 d within 5%
 # of the paper's stiffness at 1 Hz (-1.1% +- 2.1%) but raises <p_k> by 9-13% (resolved);
-# dt / t_c = 0.04 is not resolved from 0.01 either way (+-5% on Q at 5.2 d, not certified);
+# dt / t_c = 0.04 is certified within 5% of 0.01 for Q and <p_k> at 5.2 d (Q -0.9% +- 3.5%);
 # both at once against the paper's Y at dt / t_c = 0.01 (7 fills): Q +4-5% +- 4.5-7.5% (not
 # resolved), <p_k> +14-16% +- 5-7% (resolved); Rc/d = 6 and 9 move <p_k> and V_z at the orifice
 # by 9-20% against the paper's 16.4 (resolved; V_z +14-17% at Rc/d = 6 also at Y = 5.46e7 Pa),
