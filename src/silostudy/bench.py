@@ -49,12 +49,12 @@ def bench_bed(study, path=None):
 
     from .silo.protocol import fill
 
-    if path is not None and Path(path).exists():
-        return xr.load_dataset(path)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(path) if path is not None else Path(tmp) / "fill.nc"
-        fill(study, 1, out, log=open(os.devnull, "w"))
-        return xr.load_dataset(out)
+    if path is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            return bench_bed(study, Path(tmp) / "fill.nc")
+    if not Path(path).exists():
+        fill(study, 1, path, log=open(os.devnull, "w"))
+    return xr.load_dataset(path)
 
 
 def check_scene(scene: str) -> None:

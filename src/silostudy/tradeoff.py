@@ -488,6 +488,11 @@ TOLERANCES = (0.01, 0.02, 0.05)
 NOT_SETTINGS = ("cg_width",)
 
 
+def _setting_levers(table: xr.Dataset) -> list[str]:
+    """The table's levers that are settings of a run (not NOT_SETTINGS), in order."""
+    return [lv for lv in dict.fromkeys(table.lever.values) if lv not in NOT_SETTINGS]
+
+
 def _quantity_rows(table: xr.Dataset) -> list[tuple]:
     """(label, error, half-width, cost, particle-steps, went bad) per quantity, over the rungs;
     `went bad`: some run of the rung at the row's case(s) was recorded as unstable."""
@@ -521,7 +526,7 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
     lever's reference went bad there (pairing with the fills that survived would select them)."""
     rows = _quantity_rows(table)
     lever = table.lever.values
-    levers = [lv for lv in dict.fromkeys(lever) if lv not in NOT_SETTINGS]
+    levers = _setting_levers(table)
     reference = table.reference.values
     names = list(table.rung.values)
     shape = (len(rows), len(levers), len(tolerances))
@@ -582,33 +587,32 @@ def certified_table(table: xr.Dataset, tolerances=TOLERANCES) -> xr.Dataset:
 def targets_text(table: xr.Dataset) -> str:
     """Which levers reached the study's precision targets (the attrs `target_<quantity> <case>`:
     95% half-widths of the paired error) at every rung that has an error, and which fell short,
-    with their widest half-width and fewest pairs ('' without targets). The CG width is not a
-    setting of a run (NOT_SETTINGS): its Q is the base's, its errors are not sampling."""
+    with their widest half-width and fewest pairs ('' without targets). The rows, their
+    went-bad flags and the levers are the certified table's (`_quantity_rows`,
+    `_setting_levers`: the CG width is not a setting of a run, its Q is the base's)."""
     lever = table.lever.values
     reference = table.reference.values
-    bad = (table["unstable_runs"].values.sum(axis=1) > 0 if "unstable_runs" in table
-           else np.zeros(table.sizes["rung"], bool))
+    rows = {label: (h, bad) for label, _e, h, _c, _ps, bad in _quantity_rows(table)}
     parts = []
-    for key, h in table.attrs.items():
-        if not key.startswith("target_"):
+    for key, target in table.attrs.items():
+        label = key[len("target_"):]
+        if not key.startswith("target_") or label not in rows:
             continue
-        q, case = key[len("target_"):].split(" ", 1)
-        if f"{q}_error_ci95" not in table or case not in table.case.values:
-            continue
-        half = table[f"{q}_error_ci95"].sel(case=case).values
+        q, case = label.split(" ", 1)
+        half, bad = rows[label]
         pairs = table[f"{q}_error_n"].sel(case=case).values
         met, short = [], []
-        for lv in (lv for lv in dict.fromkeys(lever) if lv not in NOT_SETTINGS):
+        for lv in _setting_levers(table):
             k = [i for i in range(len(lever)) if lever[i] == lv and not reference[i]
                  and not bad[i] and np.isfinite(half[i])]
             if not k:
                 continue
             worst = max(half[i] for i in k)
-            if worst <= float(h):
+            if worst <= float(target):
                 met.append(lv)
             else:
                 short.append(f"{lv} (up to +-{worst:.1%}, {int(min(pairs[i] for i in k))} pairs)")
-        parts.append(f"{q} {case} +-{float(h):.1%}: reached by "
+        parts.append(f"{label} +-{float(target):.1%}: reached by "
                      f"{', '.join(met) if met else 'no lever'}; not reached by "
                      f"{', '.join(short) if short else 'none'}")
     return "; ".join(parts)
