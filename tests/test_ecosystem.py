@@ -91,9 +91,52 @@ def test_status_names_done_running_failed_and_missing(smoke_study, tmp_path, cap
     assert "core-hours" in out
 
 
-def test_status_of_a_folder_without_sweep_runs_says_so(tmp_path, capsys):
-    """A trade-study folder (runs under sims/) is not read as an empty sweep."""
+def test_status_of_a_folder_without_runs_says_so(tmp_path, capsys):
     from silostudy.cli import main
-    (tmp_path / "tradeoff" / "sims").mkdir(parents=True)
-    assert main(["status", str(tmp_path / "tradeoff")]) == 2
+    (tmp_path / "crosscheck").mkdir(parents=True)
+    assert main(["status", str(tmp_path / "crosscheck")]) == 2
     assert "no sweep runs at" in capsys.readouterr().err
+
+
+def test_status_of_a_trade_study_reads_its_sims(tmp_path, capsys):
+    """Runs under sims/<simulation>/<case>/seed<k>/: done, running, went bad (a result, not a
+    failure) and, with the config, the planned runs that have not started, with their cost."""
+    import yaml
+
+    from silostudy.cli import main
+    from silostudy.silo.unstable import write_marker
+    config = {"study": "tradeoff",
+              "base": {"study": "tradeoff",
+                       "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3,
+                                    "restitution": 0.9, "friction": 0.5, "density": 2655.0},
+                       "grains": {"diameter": 5.8e-3, "count": 150},
+                       "silo": {"radius": 0.017, "height": 0.1}, "time_step": 3e-5,
+                       "fill": {"seeds": [4, 5, 6]}, "discharge": {"duration": 0.4}},
+              "cases": [[0.022, 0.5]],
+              "replicates": {"pilot": 2, "max": 3, "budget_core_hours": 1.0},
+              "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02}}}
+    (tmp_path / "tradeoff.yaml").write_text(yaml.safe_dump(config))
+    root = tmp_path / "tradeoff"
+    run = root / "sims/dt_fraction-0.02/D22mm_f0.5Hz"
+    (run / "seed4").mkdir(parents=True)
+    xr.Dataset({"mass": ("t", [0.0, 1.0])}).to_netcdf(run / "seed4/discharge.nc")
+    (run / "seed5").mkdir()
+    (run / "seed5/checkpoint.npz").write_bytes(b"")
+    bad = root / "sims/dt_fraction-0.2/D22mm_f0.5Hz/seed4"
+    bad.mkdir(parents=True)
+    write_marker(bad / "discharge.nc", "fill: overlap of 9% of a grain diameter")
+    assert main(["status", str(root)]) == 0
+    out = capsys.readouterr().out
+    assert "1 done, 1 running (checkpoint present), 0 failed, 0 missing, 1 went bad" in out
+    assert "dt_fraction-0.2, D22mm_f0.5Hz, seed 4: fill: overlap of 9%" in out
+    # the pilot (2 fills) of both rungs: dt_fraction-0.2 seed 5 has not started
+    assert main(["status", str(root), "--config", str(tmp_path / "tradeoff.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "1 missing" in out and "missing  dt_fraction-0.2, D22mm_f0.5Hz, seed 5" in out
+    hours = float(out.split("estimated remaining: ")[1].split()[0])
+    # the plan, once written, decides: 3 fills of the reference rung
+    (root / "plan.yaml").write_text(yaml.safe_dump({"dt_fraction-0.02": 3, "dt_fraction-0.2": 2}))
+    assert main(["status", str(root), "--config", str(tmp_path / "tradeoff.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "2 missing" in out and "missing  dt_fraction-0.02, D22mm_f0.5Hz, seed 6" in out
+    assert float(out.split("estimated remaining: ")[1].split()[0]) > hours

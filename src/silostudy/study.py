@@ -64,12 +64,17 @@ class StudyStatus:
     failed: dict[str, str] = field(default_factory=dict)
     missing: list[str] = field(default_factory=list)
     remaining_core_hours: float = 0.0
+    #: runs of a trade study recorded as unstable (a result: the rung went bad), with the cause
+    went_bad: dict[str, str] = field(default_factory=dict)
 
     def __str__(self) -> str:
         lines = [f"study {self.root}: {len(self.done)} done, {len(self.running)} running "
-                 f"(checkpoint present), {len(self.failed)} failed, {len(self.missing)} missing"]
+                 f"(checkpoint present), {len(self.failed)} failed, {len(self.missing)} missing"
+                 + (f", {len(self.went_bad)} went bad (recorded as unstable)"
+                    if self.went_bad else "")]
         lines += [f"  running  {r}" for r in self.running]
         lines += [f"  FAILED   {r}: {why}" for r, why in self.failed.items()]
+        lines += [f"  went bad {r}: {why}" for r, why in self.went_bad.items()]
         lines += [f"  missing  {r}" for r in self.missing]
         lines.append(f"estimated remaining: {self.remaining_core_hours:.3g} core-hours "
                      "(silostudy.cost, an upper bound: grains leave)")
@@ -83,10 +88,12 @@ def study_status(path: str | Path, config: str | Path | None = None) -> StudySta
     from .cost import run_core_seconds
     from .silo.config import load_study
     root = Path(path)
+    if (root / "sims").is_dir():
+        return trade_status(root, config)
     if config is None and not (root / "runs").is_dir():
-        raise ConfigError(f"no sweep runs at {root}: expected its runs/ folder (a trade study "
-                          "or a cross-check keeps its runs elsewhere: read its tables, e.g. "
-                          "tradeoff.nc or crosscheck.nc)")
+        raise ConfigError(f"no sweep runs at {root}: expected its runs/ folder, or the sims/ "
+                          "folder of a trade study (a cross-check keeps its runs elsewhere: "
+                          "read its table, crosscheck.nc)")
     st = StudyStatus(root)
     expected: set[tuple[str, str, int]] = set()
     per_run = 0.0
@@ -117,4 +124,61 @@ def study_status(path: str | Path, config: str | Path | None = None) -> StudySta
     for D, f, r in sorted(expected - seen):
         st.missing.append(f"D = {D} mm, f = {f} Hz, replicate {r}")
     st.remaining_core_hours = per_run * (len(st.missing) + len(st.running) + len(st.failed))
+    return st
+
+
+TRADE_RUN = re.compile(r"sims/(?P<sim>[^/]+)/(?P<case>D[0-9.]+mm_f[0-9.]+Hz)/seed(?P<seed>\d+)$")
+
+
+def trade_status(root: Path, config: str | Path | None = None) -> StudyStatus:
+    """Where the runs of a trade study (sims/<simulation>/<case>/seed<k>/) stand. With its
+    `config` (config/tradeoff.yaml), the runs its plan asks for (plan.yaml once the pilot is
+    reduced, the pilot before) that have no record yet are missing, at the cost each
+    simulation's settings estimate (silostudy.cost)."""
+    import yaml
+
+    from .cost import run_core_seconds
+    from .silo.config import case_label, study_from_dict
+    from .silo.unstable import problem_of
+    from .tradeoff import simulations
+    st = StudyStatus(root)
+    seen = set()
+    for folder in sorted(root.glob("sims/*/*/seed*")):
+        m = TRADE_RUN.search(folder.relative_to(root).as_posix())
+        if not (m and folder.is_dir()):
+            continue
+        key = (m["sim"], m["case"], int(m["seed"]))
+        seen.add(key)
+        label = f"{key[0]}, {key[1]}, seed {key[2]}"
+        record = folder / "discharge.nc"
+        if record.exists():
+            cause = problem_of(record)
+            if cause is None:
+                st.done.append(label)
+            else:
+                st.went_bad[label] = str(cause)
+        elif (folder / "checkpoint.npz").exists():
+            st.running.append(label)
+        else:
+            st.missing.append(label)
+    if config is None:
+        return st
+    doc = yaml.safe_load(Path(config).read_text())
+    if "levers" not in doc or "base" not in doc:
+        raise ConfigError(f"{config} is not a trade-study config (keys 'base' and 'levers')")
+    sims, _ = simulations(doc["base"], doc["levers"])
+    seeds = doc["base"]["fill"]["seeds"]
+    plan_file = root / "plan.yaml"
+    plan = (yaml.safe_load(plan_file.read_text()) if plan_file.exists()
+            else {sim: int(doc["replicates"]["pilot"]) for sim in sims})
+    cases = [case_label(float(D), float(f)) for D, f in doc["cases"]]
+    per_run = {sim: run_core_seconds(study.count, study.duration, study.time_step) / 3600.0
+               for sim, study in ((s, study_from_dict(dict(d))) for s, d in sims.items())}
+    for sim, n in sorted(plan.items()):
+        for case in cases:
+            for seed in seeds[:int(n)]:
+                if (sim, case, int(seed)) not in seen:
+                    st.missing.append(f"{sim}, {case}, seed {seed}")
+                    st.remaining_core_hours += per_run.get(sim, 0.0)
+    st.remaining_core_hours += sum(per_run.get(r.split(", ")[0], 0.0) for r in st.running)
     return st

@@ -23,8 +23,10 @@ Measured (settled bed of 4000 grains, one thread, the pass alone): ~33 ns per co
 did not pay: the branch on whether a pair touches (mispredicted for a third of the pairs: +7
 ns), the contact's geometry or its torques inside the vectorised loop (with more columns LLVM's
 run-time alias checks between them grow past its limit and the loop stays scalar; a flat array
-with constant column offsets vectorises but ran ~4 ns slower), and a law rewritten without
-branches (1.6 ns faster here, slower for the walls, and not bit-identical).
+with constant column offsets vectorises but ran ~4 ns slower), a law rewritten without
+branches (1.6 ns faster here, slower for the walls, and not bit-identical), and a first pass
+that only tests and compacts the touching pairs before gathering them (~28% slower in a scratch
+harness, session 8; not a repo command, so only its direction is worth quoting).
 """
 from __future__ import annotations
 
@@ -36,7 +38,9 @@ from .jit import kernel
 
 from .contact import elastic_energy, hertz_mindlin
 
-#: contacts per batch (at least: a batch holds whole rows)
+#: contacts per batch (at least: a batch holds whole rows). Not 512: a column stride of 4 KB puts
+#: every column of a contact in the same L1 set (conflict misses; measured ~2.8x slower in a
+#: scratch harness, as was 1024); 64-1024 with padded rows ran no faster than 256.
 BATCH = 256
 # the columns of a batch: inputs of the law ...
 NX, NY, NZ, OVERLAP, R_EFF, M_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z = range(12)

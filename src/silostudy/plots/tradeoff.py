@@ -84,8 +84,9 @@ def error_vs_cost(table: xr.Dataset, path):
                      else np.nansum(sel.particle_steps.values, axis=1))[keep]
                 y = 100 * sel.contrast_error.sel(contrast=c).values[keep]
                 e = 100 * sel.contrast_error_ci95.sel(contrast=c).values[keep]
+                how = "" if kind in BY_VALUE else "; cost of both runs"
                 ax.errorbar(x, y, yerr=np.where(np.isfinite(e), e, 0.0), fmt="D:", capsize=2,
-                            color="k", label=f"contrast {c} (difference; cost of both runs)")
+                            color="k", label=f"contrast {c} (difference{how})")
                 centres.extend(y[np.isfinite(y)])
             steps = sel.particle_steps.isel(case=0).values[keep]
             for xi, v in zip(steps if kind not in BY_VALUE else [], sel.value.values[keep]):
