@@ -8,14 +8,16 @@
 #
 # What the trade study measured of these trades (README, "Speed and accuracy";
 # results/tradeoff/certified.nc of `snakemake -j2 tradeoff --configfile config/tradeoff.yaml`,
-# Rc/d = 6, 3-7 fills, paired errors with 95% intervals): Y = 1e7 Pa keeps Q at 5.2 d within 5%
-# of the paper's stiffness at 1 Hz (-1.1% +- 2.1%) but raises <p_k> by 9-13% (resolved);
-# dt / t_c = 0.04 is certified within 5% of 0.01 for Q and <p_k> at 5.2 d (Q -0.9% +- 3.5%);
-# both at once against the paper's Y at dt / t_c = 0.01 (7 fills): Q +4-5% +- 4.5-7.5% (not
-# resolved), <p_k> +14-16% +- 5-7% (resolved); Rc/d = 6 and 9 move <p_k> and V_z at the orifice
-# by 9-20% against the paper's 16.4 (resolved; V_z +14-17% at Rc/d = 6 also at Y = 5.46e7 Pa),
-# Q by less than its +-3.5-7% interval; flowrate.skip = 0.2 s against a start at 0.4 s: Q at
-# 5.2 d within 2% (+0.1% +- 1.0% at 0.3 Hz), at 2.9 d -2.2% +- 9.7% (not resolved).
+# Rc/d = 6, 3-10 fills, paired errors with 95% intervals): Y = 1e7 Pa raises Q at 5.2 d by a
+# few per cent (+3.7% +- 3.2% at 0.3 Hz, resolved; +1.3% +- 4.1% at 1 Hz) and <p_k> by 11-12%
+# (resolved), the contrast Q(0.3 Hz) / Q(1 Hz) - 1 by +2.4% +- 5.0% (not resolved);
+# dt / t_c = 0.04 is certified within 5% of 0.01 for Q and <p_k> at 5.2 d (Q -0.8% +- 2.6%);
+# both at once against the paper's Y at dt / t_c = 0.01 (10 fills): Q +3.2% +- 3.0% at 1 Hz
+# (resolved), <p_k> +15% +- 3-5% (resolved), no interaction resolved; Rc/d = 6 and 9 move
+# <p_k> and V_z at the orifice by 9-20% against the paper's 16.4 (resolved; V_z +14-17% at
+# Rc/d = 6 also at Y = 5.46e7 Pa), Q at 5.2 d by -0.5% to -2.6% (+-2.4-3.6%, 7 fills);
+# flowrate.skip = 0.2 s against a start at 0.4 s: Q at 5.2 d within 1% at 0.3 Hz (-0.2% +-
+# 0.7%) and 2% at 1 Hz, at 2.9 d -0.9% +- 6.9% (not resolved).
 #
 # Sizes: two below 3.3 d (claims 1 and 2: both clog at f = 0, and Q rises with f), two above
 # 4.8 d (claims 1 and 3); the four give the Eq. (1) fits at f > 0 (claims 4 and 5), whose Dmin
