@@ -122,12 +122,13 @@ def test_status_of_a_trade_study_reads_its_sims(tmp_path, capsys):
     xr.Dataset({"mass": ("t", [0.0, 1.0])}).to_netcdf(run / "seed4/discharge.nc")
     (run / "seed5").mkdir()
     (run / "seed5/checkpoint.npz").write_bytes(b"")
+    (root / "sims/dt_fraction-0.2/D22mm_f0.5Hz/seed5").mkdir(parents=True)   # a job just started
     bad = root / "sims/dt_fraction-0.2/D22mm_f0.5Hz/seed4"
     bad.mkdir(parents=True)
     write_marker(bad / "discharge.nc", "fill: overlap of 9% of a grain diameter")
     assert main(["status", str(root)]) == 0
     out = capsys.readouterr().out
-    assert "1 done, 1 running (checkpoint present), 0 failed, 0 missing, 1 went bad" in out
+    assert "1 done, 1 running (checkpoint present), 0 failed, 1 missing, 1 went bad" in out
     assert "dt_fraction-0.2, D22mm_f0.5Hz, seed 4: fill: overlap of 9%" in out
     # the pilot (2 fills) of both rungs: dt_fraction-0.2 seed 5 has not started
     assert main(["status", str(root), "--config", str(tmp_path / "tradeoff.yaml")]) == 0

@@ -142,24 +142,25 @@ def trade_status(root: Path, config: str | Path | None = None) -> StudyStatus:
     from .silo.unstable import problem_of
     from .tradeoff import simulations
     st = StudyStatus(root)
-    seen = set()
+    seen = set()           # runs with a record or a checkpoint
     for folder in sorted(root.glob("sims/*/*/seed*")):
         m = TRADE_RUN.search(folder.relative_to(root).as_posix())
         if not (m and folder.is_dir()):
             continue
         key = (m["sim"], m["case"], int(m["seed"]))
-        seen.add(key)
         label = f"{key[0]}, {key[1]}, seed {key[2]}"
         record = folder / "discharge.nc"
         if record.exists():
+            seen.add(key)
             cause = problem_of(record)
             if cause is None:
                 st.done.append(label)
             else:
                 st.went_bad[label] = str(cause)
         elif (folder / "checkpoint.npz").exists():
+            seen.add(key)
             st.running.append(label)
-        else:
+        elif config is None:        # a folder with nothing in it yet (a job just started)
             st.missing.append(label)
     if config is None:
         return st
