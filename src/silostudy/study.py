@@ -67,6 +67,13 @@ class StudyStatus:
     #: runs of a trade study recorded as unstable (a result: the rung went bad), with the cause
     went_bad: dict[str, str] = field(default_factory=dict)
 
+    def add(self, label: str, state: str, cause: str | None = None) -> None:
+        """File one run under its state (`_run_state`)."""
+        if state in ("failed", "went_bad"):
+            getattr(self, state)[label] = cause
+        else:
+            getattr(self, state).append(label)
+
     def __str__(self) -> str:
         lines = [f"study {self.root}: {len(self.done)} done, {len(self.running)} running "
                  f"(checkpoint present), {len(self.failed)} failed, {len(self.missing)} missing"
@@ -109,22 +116,28 @@ def study_status(path: str | Path, config: str | Path | None = None) -> StudySta
         protocol = study.discharge_hash()       # runs of other physics are not this study's
     seen = set()
     for D, f, r, folder in _runs(root, protocol):
-        label = f"D = {D} mm, f = {f} Hz, replicate {r}"
         seen.add((D, f, r))
-        if (folder / "discharge.nc").exists():
-            st.done.append(label)
-        elif (folder / "discharge.failed.nc").exists():
-            failed = xr.open_dataset(folder / "discharge.failed.nc")
-            st.failed[label] = str(failed.attrs.get("failure", "no cause recorded"))
-            failed.close()
-        elif (folder / "checkpoint.npz").exists():
-            st.running.append(label)
-        else:
-            st.missing.append(label)
+        st.add(f"D = {D} mm, f = {f} Hz, replicate {r}", *_run_state(folder))
     for D, f, r in sorted(expected - seen):
         st.missing.append(f"D = {D} mm, f = {f} Hz, replicate {r}")
     st.remaining_core_hours = per_run * (len(st.missing) + len(st.running) + len(st.failed))
     return st
+
+
+def _run_state(folder: Path) -> tuple[str, str | None]:
+    """(state, cause) of one run folder: done, went_bad (its record is the stand-in of a run
+    recorded as unstable), failed (discharge.failed.nc), running (a checkpoint) or missing."""
+    from .silo.unstable import problem_of
+    record = folder / "discharge.nc"
+    if record.exists():
+        cause = problem_of(record)
+        return ("done", None) if cause is None else ("went_bad", cause)
+    if (folder / "discharge.failed.nc").exists():
+        with xr.open_dataset(folder / "discharge.failed.nc") as failed:
+            return "failed", str(failed.attrs.get("failure", "no cause recorded"))
+    if (folder / "checkpoint.npz").exists():
+        return "running", None
+    return "missing", None
 
 
 TRADE_RUN = re.compile(r"sims/(?P<sim>[^/]+)/(?P<case>D[0-9.]+mm_f[0-9.]+Hz)/seed(?P<seed>\d+)$")
@@ -133,53 +146,37 @@ TRADE_RUN = re.compile(r"sims/(?P<sim>[^/]+)/(?P<case>D[0-9.]+mm_f[0-9.]+Hz)/see
 def trade_status(root: Path, config: str | Path | None = None) -> StudyStatus:
     """Where the runs of a trade study (sims/<simulation>/<case>/seed<k>/) stand. With its
     `config` (config/tradeoff.yaml), the runs its plan asks for (plan.yaml once the pilot is
-    reduced, the pilot before) that have no record yet are missing, at the cost each
-    simulation's settings estimate (silostudy.cost)."""
-    import yaml
-
+    reduced, the pilot before) that have no record yet are missing, and the missing, running
+    and failed ones are costed from each simulation's settings (silostudy.cost)."""
     from .cost import run_core_seconds
     from .silo.config import case_label, study_from_dict
-    from .silo.unstable import problem_of
     from .tradeoff import simulations
-    st = StudyStatus(root)
-    seen = set()           # runs with a record or a checkpoint
-    for folder in sorted(root.glob("sims/*/*/seed*")):
+    from .validate import read_yaml
+    state: dict[tuple[str, str, int], tuple[str, str | None]] = {}
+    for folder in root.glob("sims/*/*/seed*"):
         m = TRADE_RUN.search(folder.relative_to(root).as_posix())
-        if not (m and folder.is_dir()):
-            continue
-        key = (m["sim"], m["case"], int(m["seed"]))
-        label = f"{key[0]}, {key[1]}, seed {key[2]}"
-        record = folder / "discharge.nc"
-        if record.exists():
-            seen.add(key)
-            cause = problem_of(record)
-            if cause is None:
-                st.done.append(label)
-            else:
-                st.went_bad[label] = str(cause)
-        elif (folder / "checkpoint.npz").exists():
-            seen.add(key)
-            st.running.append(label)
-        elif config is None:        # a folder with nothing in it yet (a job just started)
-            st.missing.append(label)
-    if config is None:
-        return st
-    doc = yaml.safe_load(Path(config).read_text())
-    if "levers" not in doc or "base" not in doc:
-        raise ConfigError(f"{config} is not a trade-study config (keys 'base' and 'levers')")
-    sims, _ = simulations(doc["base"], doc["levers"])
-    seeds = doc["base"]["fill"]["seeds"]
-    plan_file = root / "plan.yaml"
-    plan = (yaml.safe_load(plan_file.read_text()) if plan_file.exists()
-            else {sim: int(doc["replicates"]["pilot"]) for sim in sims})
-    cases = [case_label(float(D), float(f)) for D, f in doc["cases"]]
-    per_run = {sim: run_core_seconds(study.count, study.duration, study.time_step) / 3600.0
-               for sim, study in ((s, study_from_dict(dict(d))) for s, d in sims.items())}
-    for sim, n in sorted(plan.items()):
-        for case in cases:
-            for seed in seeds[:int(n)]:
-                if (sim, case, int(seed)) not in seen:
-                    st.missing.append(f"{sim}, {case}, seed {seed}")
-                    st.remaining_core_hours += per_run.get(sim, 0.0)
-    st.remaining_core_hours += sum(per_run.get(r.split(", ")[0], 0.0) for r in st.running)
+        if m and folder.is_dir():
+            state[(m["sim"], m["case"], int(m["seed"]))] = _run_state(folder)
+    per_run: dict[str, float] = {}
+    if config is not None:
+        doc = read_yaml(config)
+        if "levers" not in doc or "base" not in doc:
+            raise ConfigError(f"{config} is not a trade-study config (keys 'base' and 'levers')")
+        sims, _ = simulations(doc["base"], doc["levers"])
+        seeds = doc["base"]["fill"]["seeds"]
+        plan_file = root / "plan.yaml"
+        plan = (read_yaml(plan_file) if plan_file.exists()
+                else {sim: int(doc["replicates"]["pilot"]) for sim in sims})
+        cases = [case_label(float(D), float(f)) for D, f in doc["cases"]]
+        for sim, n in plan.items():
+            for case in cases:
+                for seed in seeds[:int(n)]:
+                    state.setdefault((sim, case, int(seed)), ("missing", None))
+        per_run = {sim: run_core_seconds(study.count, study.duration, study.time_step) / 3600.0
+                   for sim, study in ((s, study_from_dict(dict(d))) for s, d in sims.items())}
+    st = StudyStatus(root)
+    for (sim, case, seed), (what, cause) in sorted(state.items()):
+        st.add(f"{sim}, {case}, seed {seed}", what, cause)
+        if what in ("missing", "running", "failed"):
+            st.remaining_core_hours += per_run.get(sim, 0.0)
     return st
