@@ -5,6 +5,9 @@
 # reference rung (paired replicates; a rung whose physics differs remakes its fills from those
 # seeds). A pilot of `replicates.pilot` fills for every rung, then Stein's rule per lever for the
 # targets below, within the budget (the table says which targets the budget cut short).
+# Sized for at most 3 h with -j2 on a 2-core machine (estimated, README "Speed and accuracy"):
+# the pilot is ~4.2 core-hours at silostudy.cost's reference rate, and the budget lets Stein's
+# rule add fills up to 4 core-hours of the runs' own recorded cost.
 study: tradeoff
 base:                        # a complete study config (the same schema as config/config.yaml)
   study: tradeoff
@@ -24,7 +27,7 @@ cases:                       # [D (m), f (Hz)]: a small orifice, a large one at 
   - [0.017, 0.3]
   - [0.030, 0.3]
   - [0.030, 1.0]
-replicates: {pilot: 3, max: 10, budget_core_hours: 5.0}
+replicates: {pilot: 3, max: 10, budget_core_hours: 4.0}
 targets:                     # 95% half-width of the paired error to reach, per quantity and case
   Q: {D17mm_f0.3Hz: 0.05, D30mm_f0.3Hz: 0.015}
   kinetic_pressure: {D30mm_f0.3Hz: 0.05}
@@ -40,12 +43,13 @@ levers:
   dt_fraction: {rungs: [0.01, 0.02, 0.04, 0.1, 0.2], reference: 0.01}
   # the same at a low restitution (stable to 0.3 at e = 0.3; refused above 0.24)
   dt_fraction_e03: {kind: dt_fraction, restitution: 0.3, rungs: [0.01, 0.02, 0.04, 0.1, 0.2], reference: 0.01}
-  # Rc / d with N scaled to keep the bed's aspect ratio; 16.4 is the paper's (N ~ 30600); not
-  # below 6: at Rc / d = 3 the 30 mm orifice would take 86% of the bottom's diameter
-  size: {rungs: [6.0, 9.0, 16.4], reference: 16.4}
-  # the same at Y = 5.46e7 Pa (dt scaled): at the base's 1e7 the paper's Rc / d = 16.4 leaves the
-  # accuracy regime (4 of 9 runs, all at 1 Hz, overlap above 5% of d); its rung at Rc / d = 6 is
-  # the stiffness ladder's 5.46e7
+  # Rc / d with N scaled to keep the bed's aspect ratio, up to the paper's 16.4 (N ~ 30600), at
+  # Y = 5.46e7 Pa (dt scaled); not below 6: at Rc / d = 3 the 30 mm orifice would take 86% of the
+  # bottom's diameter; its rung at Rc / d = 6 is the stiffness ladder's 5.46e7. At the base's
+  # Y = 1e7 the paper's size leaves the accuracy regime (4 of 9 runs, all at 1 Hz, overlap above
+  # 5% of d), so nothing of that ladder is certified at 1 Hz: it ran in the study's first
+  # sittings (README) and is left out here, where it cost a sixth of the pilot. To run it again:
+  #   size: {rungs: [6.0, 9.0, 16.4], reference: 16.4}
   size_stiff: {kind: size, youngs_modulus: 5.46e+7, rungs: [6.0, 9.0, 16.4], reference: 16.4}
   # the statistical levers, on the base runs: their records cut to the first T seconds (Q's
   # window then runs from flowrate.skip = 0.2 s to T) ...

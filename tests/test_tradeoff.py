@@ -61,7 +61,9 @@ def test_dt_rungs_set_the_fraction_also_at_a_low_restitution():
 
 
 def test_rungs_with_the_same_physics_share_one_simulation():
-    sims, rung_sim = simulations(BASE, CONFIG["levers"])
+    # with the size ladder at the base's stiffness that config/tradeoff.yaml leaves out (its comment)
+    levers = {**CONFIG["levers"], "size": {"rungs": [6.0, 9.0, 16.4], "reference": 16.4}}
+    sims, rung_sim = simulations(BASE, levers)
     assert rung_sim[("youngs_modulus", 1e7)] == rung_sim[("size", 6.0)] == "base"
     assert rung_sim[("duration", 0.6)] == rung_sim[("cg_width", 2.0)] == "base"
     # the combined profile rung (Y = 1e7, dt / t_c = 0.04) is the dt ladder's 0.04 rung
