@@ -77,6 +77,7 @@ def test_status_names_done_running_failed_and_missing(smoke_study, tmp_path, cap
     import shutil
     study = tmp_path / "smoke"
     shutil.copytree(smoke_study / "results/smoke/runs", study / "runs")
+    shutil.copytree(smoke_study / "results/smoke/benchmarks", study / "benchmarks")
     runs = sorted((study / "runs").glob("*/plain/*"))
     (runs[0] / "discharge.nc").rename(runs[0] / "discharge.failed.nc")
     failed = xr.load_dataset(runs[0] / "discharge.failed.nc")
@@ -89,6 +90,8 @@ def test_status_names_done_running_failed_and_missing(smoke_study, tmp_path, cap
     assert "5 done, 1 running (checkpoint present), 1 failed, 1 missing" in out
     assert "FAILED" in out and "overlap of 6%" in out
     assert "core-hours" in out
+    # the 5 done runs' discharges and CG, from the smoke run's own benchmark files
+    assert "at this study's own pace (the jobs of 5 finished runs took" in out
 
 
 def test_status_of_a_folder_without_runs_says_so(tmp_path, capsys):
@@ -141,3 +144,57 @@ def test_status_of_a_trade_study_reads_its_sims(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "2 missing" in out and "missing  dt_fraction-0.02, D22mm_f0.5Hz, seed 6" in out
     assert float(out.split("estimated remaining: ")[1].split()[0]) > hours
+
+
+def test_status_paces_the_rest_by_the_jobs_that_have_finished(tmp_path, capsys):
+    """With benchmark files of the finished jobs, the remaining core-hours are also given at the
+    study's own pace: the seconds of a finished run's discharge, its CG and its share of the
+    fill (one of the cases the fill serves) over the runs' estimate."""
+    import yaml
+
+    from silostudy.cli import main
+    from silostudy.cost import run_core_seconds
+    from silostudy.silo.config import study_from_dict
+    from silostudy.study import study_status
+    from silostudy.tradeoff import simulations
+    config = {"study": "tradeoff",
+              "base": {"study": "tradeoff",
+                       "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3,
+                                    "restitution": 0.9, "friction": 0.5, "density": 2655.0},
+                       "grains": {"diameter": 5.8e-3, "count": 150},
+                       "silo": {"radius": 0.017, "height": 0.1}, "time_step": 3e-5,
+                       "fill": {"seeds": [4, 5]}, "discharge": {"duration": 0.4}},
+              "cases": [[0.022, 0.5], [0.022, 1.0]],
+              "replicates": {"pilot": 2, "max": 2, "budget_core_hours": 1.0},
+              "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02}}}
+    cfg = tmp_path / "tradeoff.yaml"
+    cfg.write_text(yaml.safe_dump(config))
+    sims, _ = simulations(config["base"], config["levers"])
+    estimate = {sim: run_core_seconds(s.count, s.duration, s.time_step)
+                for sim, s in ((k, study_from_dict(dict(d))) for k, d in sims.items())}
+    root = tmp_path / "tradeoff"
+    bench = root / "benchmarks"
+    bench.mkdir(parents=True)
+    (root / "sims").mkdir()
+    assert study_status(root, cfg).pace is None              # nothing has finished
+    header = "s\th:m:s\tmax_rss\tcpu_time\n"
+    for sim in ("dt_fraction-0.02", "dt_fraction-0.2"):     # seed 4 of both rungs, one case
+        run = root / f"sims/{sim}/D22mm_f0.5Hz/seed4"
+        run.mkdir(parents=True)
+        xr.Dataset({"mass": ("t", [0.0, 1.0])}).to_netcdf(run / "discharge.nc")
+        # its fill (half of it: two cases), discharge and CG took 1.5x, 1x and 0.5x the run's
+        # estimate: 2.25x in all
+        for job, share in (("fill", 1.5), ("discharge", 1.0), ("cg", 0.5)):
+            name = {"fill": f"fill-{sim}-seed4", "discharge": f"discharge-{sim}-D22mm_f0.5Hz-seed4",
+                    "cg": f"cg-{sim}-w1-D22mm_f0.5Hz-seed4"}[job]
+            (bench / f"{name}.tsv").write_text(header + f"{share * estimate[sim]}\t0\t1\t1\n")
+    (bench / "cg-another_study-w1-D22mm_f0.5Hz-seed4.tsv").write_text(header + "1e6\t0\t1\t1\n")
+    (bench / "discharge-dt_fraction-0.2-D22mm_f0.5Hz-seed5.tsv").write_text("")  # being written
+    st = study_status(root, cfg)
+    assert st.pace == pytest.approx(2.25) and st.paced_runs == 2
+    left = 3 * sum(estimate.values()) / 3600.0     # per rung: seed 5 at both f, seed 4 at 1 Hz
+    assert st.remaining_core_hours == pytest.approx(left)
+    assert main(["status", str(root), "--config", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    assert "the jobs of 2 finished runs took 2.25x their estimate" in out
+    assert f"{2.25 * left:.3g} core-hours, ~{2.25 * left / 2:.2g} h on two cores" in out

@@ -13,6 +13,7 @@ run's `path` attribute.
 """
 from __future__ import annotations
 
+import csv
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -66,6 +67,14 @@ class StudyStatus:
     remaining_core_hours: float = 0.0
     #: runs of a trade study recorded as unstable (a result: the rung went bad), with the cause
     went_bad: dict[str, str] = field(default_factory=dict)
+    #: the study's own pace: the seconds the jobs of its finished runs took (their Snakemake
+    #: benchmark files: the discharge, its CG and, in a trade study, its share of the fill) per
+    #: core-second silostudy.cost estimated for those runs; None when no finished run has a
+    #: benchmark file or there is no config to estimate from
+    pace: float | None = None
+    #: how many finished runs the pace is taken over
+    paced_runs: int = 0
+    _paced: list = field(default_factory=list, repr=False)
 
     def add(self, label: str, state: str, cause: str | None = None) -> None:
         """File one run under its state (`_run_state`)."""
@@ -85,7 +94,35 @@ class StudyStatus:
         lines += [f"  missing  {r}" for r in self.missing]
         lines.append(f"estimated remaining: {self.remaining_core_hours:.3g} core-hours "
                      "(silostudy.cost, an upper bound: grains leave)")
+        if self.pace is not None:
+            hours = self.remaining_core_hours * self.pace
+            lines.append(f"at this study's own pace (the jobs of {self.paced_runs} finished runs "
+                         f"took {self.pace:.2f}x their estimate, benchmarks/): {hours:.3g} "
+                         f"core-hours, ~{hours / 2:.2g} h on two cores")
         return "\n".join(lines)
+
+    def pace_run(self, estimated_seconds: float, discharge: Path,
+                 others: list[tuple[Path, float]] = ()) -> None:
+        """Count one finished run in the pace: its estimate and the benchmark files of its jobs:
+        `discharge` (without it the run is left out) and `others`, (file, share) pairs: its CG
+        (share 1), the fill it shares with other runs (its share of the fill's time)."""
+        own = benchmark_seconds(discharge)
+        if own is None or estimated_seconds <= 0:
+            return
+        own += sum((benchmark_seconds(f) or 0.0) * share for f, share in others)
+        self._paced.append((own, estimated_seconds))
+        seconds, estimate = (sum(x) for x in zip(*self._paced))
+        self.pace, self.paced_runs = seconds / estimate, len(self._paced)
+
+
+def benchmark_seconds(path: Path) -> float | None:
+    """Wall seconds (column `s`) of a Snakemake benchmark file; None while there is none (the
+    job has not finished) or it cannot be read."""
+    try:
+        with open(path, newline="") as fh:
+            return float(next(csv.DictReader(fh, delimiter="\t"))["s"])
+    except (OSError, StopIteration, KeyError, ValueError):
+        return None
 
 
 def study_status(path: str | Path, config: str | Path | None = None) -> StudyStatus:
@@ -121,6 +158,13 @@ def study_status(path: str | Path, config: str | Path | None = None) -> StudySta
     for D, f, r in sorted(expected - seen):
         st.missing.append(f"D = {D} mm, f = {f} Hz, replicate {r}")
     st.remaining_core_hours = per_run * (len(st.missing) + len(st.running) + len(st.failed))
+    if config is not None:                    # the discharge and CG of each finished run
+        bench = root / "benchmarks"
+        for D, f, r, folder in _runs(root, protocol):
+            if (folder / "discharge.nc").exists():
+                name = f"{protocol}-D{D}mm_f{f}Hz_r{r}.tsv"
+                st.pace_run(per_run * 3600.0, bench / f"discharge-{name}",
+                            [(bench / f"cg-{name}", 1.0)])
     return st
 
 
@@ -175,8 +219,13 @@ def trade_status(root: Path, config: str | Path | None = None) -> StudyStatus:
         per_run = {sim: run_core_seconds(study.count, study.duration, study.time_step) / 3600.0
                    for sim, study in ((s, study_from_dict(dict(d))) for s, d in sims.items())}
     st = StudyStatus(root)
+    bench = root / "benchmarks"
     for (sim, case, seed), (what, cause) in sorted(state.items()):
         st.add(f"{sim}, {case}, seed {seed}", what, cause)
         if what in ("missing", "running", "failed"):
             st.remaining_core_hours += per_run.get(sim, 0.0)
+        elif sim in per_run:      # done or went bad: its discharge, CG and a share of its fill
+            cgs = [(f, 1.0) for f in bench.glob(f"cg-{sim}-w*-{case}-seed{seed}.tsv")]
+            st.pace_run(per_run[sim] * 3600.0, bench / f"discharge-{sim}-{case}-seed{seed}.tsv",
+                        [(bench / f"fill-{sim}-seed{seed}.tsv", 1.0 / len(cases))] + cgs)
     return st
