@@ -74,7 +74,8 @@ class StudyStatus:
     pace: float | None = None
     #: how many finished runs the pace is taken over
     paced_runs: int = 0
-    _paced: list = field(default_factory=list, repr=False)
+    _paced_seconds: float = field(default=0.0, repr=False)
+    _paced_estimate: float = field(default=0.0, repr=False)
 
     def add(self, label: str, state: str, cause: str | None = None) -> None:
         """File one run under its state (`_run_state`)."""
@@ -110,9 +111,10 @@ class StudyStatus:
         if own is None or estimated_seconds <= 0:
             return
         own += sum((benchmark_seconds(f) or 0.0) * share for f, share in others)
-        self._paced.append((own, estimated_seconds))
-        seconds, estimate = (sum(x) for x in zip(*self._paced))
-        self.pace, self.paced_runs = seconds / estimate, len(self._paced)
+        self._paced_seconds += own
+        self._paced_estimate += estimated_seconds
+        self.paced_runs += 1
+        self.pace = self._paced_seconds / self._paced_estimate
 
 
 def benchmark_seconds(path: Path) -> float | None:
@@ -152,19 +154,18 @@ def study_status(path: str | Path, config: str | Path | None = None) -> StudySta
         per_run = run_core_seconds(study.count, study.duration, study.time_step) / 3600.0
         protocol = study.discharge_hash()       # runs of other physics are not this study's
     seen = set()
+    bench = root / "benchmarks"
     for D, f, r, folder in _runs(root, protocol):
         seen.add((D, f, r))
-        st.add(f"D = {D} mm, f = {f} Hz, replicate {r}", *_run_state(folder))
+        state = _run_state(folder)
+        st.add(f"D = {D} mm, f = {f} Hz, replicate {r}", *state)
+        if config is not None and state[0] == "done":     # its discharge and its CG
+            name = f"{protocol}-D{D}mm_f{f}Hz_r{r}.tsv"
+            st.pace_run(per_run * 3600.0, bench / f"discharge-{name}",
+                        [(bench / f"cg-{name}", 1.0)])
     for D, f, r in sorted(expected - seen):
         st.missing.append(f"D = {D} mm, f = {f} Hz, replicate {r}")
     st.remaining_core_hours = per_run * (len(st.missing) + len(st.running) + len(st.failed))
-    if config is not None:                    # the discharge and CG of each finished run
-        bench = root / "benchmarks"
-        for D, f, r, folder in _runs(root, protocol):
-            if (folder / "discharge.nc").exists():
-                name = f"{protocol}-D{D}mm_f{f}Hz_r{r}.tsv"
-                st.pace_run(per_run * 3600.0, bench / f"discharge-{name}",
-                            [(bench / f"cg-{name}", 1.0)])
     return st
 
 
