@@ -101,6 +101,20 @@ def test_status_of_a_folder_without_runs_says_so(tmp_path, capsys):
     assert "no sweep runs at" in capsys.readouterr().err
 
 
+def _trade_config(seeds: list, cases: list, max_replicates: int) -> dict:
+    """A small trade-study config: 150 grains, one dt_fraction ladder of two rungs, pilot 2."""
+    return {"study": "tradeoff",
+            "base": {"study": "tradeoff",
+                     "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3,
+                                  "restitution": 0.9, "friction": 0.5, "density": 2655.0},
+                     "grains": {"diameter": 5.8e-3, "count": 150},
+                     "silo": {"radius": 0.017, "height": 0.1}, "time_step": 3e-5,
+                     "fill": {"seeds": seeds}, "discharge": {"duration": 0.4}},
+            "cases": cases,
+            "replicates": {"pilot": 2, "max": max_replicates, "budget_core_hours": 1.0},
+            "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02}}}
+
+
 def test_status_of_a_trade_study_reads_its_sims(tmp_path, capsys):
     """Runs under sims/<simulation>/<case>/seed<k>/: done, running, went bad (a result, not a
     failure) and, with the config, the planned runs that have not started, with their cost."""
@@ -108,16 +122,7 @@ def test_status_of_a_trade_study_reads_its_sims(tmp_path, capsys):
 
     from silostudy.cli import main
     from silostudy.silo.unstable import write_marker
-    config = {"study": "tradeoff",
-              "base": {"study": "tradeoff",
-                       "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3,
-                                    "restitution": 0.9, "friction": 0.5, "density": 2655.0},
-                       "grains": {"diameter": 5.8e-3, "count": 150},
-                       "silo": {"radius": 0.017, "height": 0.1}, "time_step": 3e-5,
-                       "fill": {"seeds": [4, 5, 6]}, "discharge": {"duration": 0.4}},
-              "cases": [[0.022, 0.5]],
-              "replicates": {"pilot": 2, "max": 3, "budget_core_hours": 1.0},
-              "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02}}}
+    config = _trade_config(seeds=[4, 5, 6], cases=[[0.022, 0.5]], max_replicates=3)
     (tmp_path / "tradeoff.yaml").write_text(yaml.safe_dump(config))
     root = tmp_path / "tradeoff"
     run = root / "sims/dt_fraction-0.02/D22mm_f0.5Hz"
@@ -157,16 +162,8 @@ def test_status_paces_the_rest_by_the_jobs_that_have_finished(tmp_path, capsys):
     from silostudy.silo.config import study_from_dict
     from silostudy.study import study_status
     from silostudy.tradeoff import simulations
-    config = {"study": "tradeoff",
-              "base": {"study": "tradeoff",
-                       "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3,
-                                    "restitution": 0.9, "friction": 0.5, "density": 2655.0},
-                       "grains": {"diameter": 5.8e-3, "count": 150},
-                       "silo": {"radius": 0.017, "height": 0.1}, "time_step": 3e-5,
-                       "fill": {"seeds": [4, 5]}, "discharge": {"duration": 0.4}},
-              "cases": [[0.022, 0.5], [0.022, 1.0]],
-              "replicates": {"pilot": 2, "max": 2, "budget_core_hours": 1.0},
-              "levers": {"dt_fraction": {"rungs": [0.02, 0.2], "reference": 0.02}}}
+    config = _trade_config(seeds=[4, 5], cases=[[0.022, 0.5], [0.022, 1.0]],
+                           max_replicates=2)
     cfg = tmp_path / "tradeoff.yaml"
     cfg.write_text(yaml.safe_dump(config))
     sims, _ = simulations(config["base"], config["levers"])
