@@ -13,7 +13,7 @@ run's `path` attribute.
 """
 from __future__ import annotations
 
-import csv
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,24 +107,16 @@ class StudyStatus:
         """Count one finished run in the pace: its estimate and the benchmark files of its jobs:
         `discharge` (without it the run is left out) and `others`, (file, share) pairs: its CG
         (share 1), the fill it shares with other runs (its share of the fill's time)."""
+        from .io import benchmark_seconds
         own = benchmark_seconds(discharge)
-        if own is None or estimated_seconds <= 0:
+        if math.isnan(own) or estimated_seconds <= 0:
             return
-        own += sum((benchmark_seconds(f) or 0.0) * share for f, share in others)
+        own += sum(share * s for f, share in others
+                   if not math.isnan(s := benchmark_seconds(f)))
         self._paced_seconds += own
         self._paced_estimate += estimated_seconds
         self.paced_runs += 1
         self.pace = self._paced_seconds / self._paced_estimate
-
-
-def benchmark_seconds(path: Path) -> float | None:
-    """Wall seconds (column `s`) of a Snakemake benchmark file; None while there is none (the
-    job has not finished) or it cannot be read."""
-    try:
-        with open(path, newline="") as fh:
-            return float(next(csv.DictReader(fh, delimiter="\t"))["s"])
-    except (OSError, StopIteration, KeyError, ValueError):
-        return None
 
 
 def study_status(path: str | Path, config: str | Path | None = None) -> StudyStatus:
