@@ -10,3 +10,12 @@ latency-wait: 5
 # no job starts: a fill and a discharge sat finished for 9 and 4 min; 2026-12-18, this machine).
 # Every job here asks for `threads` <= cores, which the greedy selector packs as well.
 scheduler: greedy
+# The job-rate limit's re-evaluations a minute apart, not a second (the default 100/1s): at each
+# wake-up of its main loop Snakemake (9.27) arms one more timer for the next re-evaluation, and
+# each finished job starts one more such chain of timers, so with 1/1s the wake-ups grow with the
+# jobs done: ~50 a second after 45 jobs of the trade study, Snakemake's own process then using 5%
+# of a core and growing (11% over a 59 min sitting, 18% by its end). With 1/1m they are 60 times
+# fewer. The limit itself (1000 jobs a minute) never binds on two cores, and jobs still start the
+# moment one ends (a finished job wakes the loop itself). The Snakefile cancels the timers left
+# when the workflow ends, so Snakemake exits at once.
+max-jobs-per-timespan: 1000/1m

@@ -18,6 +18,14 @@ rerun-incomplete: true            # a job killed half-way is redone (from its ch
 keep-going: true                  # a failed run marks only its own job failed
 retries: 1                        # resubmit once (resumes from the checkpoint)
 printshellcmds: true
+# The greedy job selector, as in profiles/default: the ILP one holds Snakemake's scheduler lock
+# while CBC solves, and on the trade study's 442-job DAG one solve ran for 10.5 min with nothing
+# submitted or reaped meanwhile (2026-12-18; upstream snakemake#2354); a sweep's DAG is larger.
+# The cluster, not this selector, packs the jobs onto nodes.
+scheduler: greedy
+# The job-rate limit re-evaluated once a minute, not once a second (why: profiles/default); 100
+# submissions a minute is also a gentler pace for the cluster's controller.
+max-jobs-per-timespan: 100/1m
 default-resources:
   mem_mb: 1000                    # for rules that do not set their own
   runtime: 30                     # minutes, likewise
