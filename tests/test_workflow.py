@@ -147,3 +147,14 @@ def test_bad_config_stops_before_any_job(tmp_path, change, words):
     for w in words:
         assert w in res.stderr, res.stderr[-2000:]
     assert not (wd / "results").exists()
+
+
+def test_snakemake_exits_when_its_last_job_is_done(tmp_path):
+    """The Snakefile cancels the job-rate limit's pending re-evaluation timers when the workflow
+    ends: with an hour between re-evaluations Snakemake would otherwise wait that hour."""
+    wd = workdir(tmp_path)
+    res = subprocess.run(SNAKEMAKE + ["-j1", "--configfile", "config/smoke.yaml", "--until",
+                                      "fill_config", "--max-jobs-per-timespan", "1000/1h"],
+                         cwd=wd, capture_output=True, text=True, timeout=240)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert list((wd / "results/smoke/config").glob("fill-*.yaml"))
