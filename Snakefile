@@ -84,4 +84,3 @@ else:
             CG_FIGURES,
             MOVIES,
             TABLE_PAGES,
-
