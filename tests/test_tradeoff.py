@@ -11,8 +11,8 @@ import yaml
 from silostudy.reduce.intervals import FlowingRule
 from silostudy.silo.config import study_from_dict
 from silostudy.tradeoff import (certified_table, check_statistics_levers, fresh_core_seconds,
-                                plan_replicates, profile_table, rung_doc, run_values,
-                                simulations, statistics_rung, tradeoff_table)
+                                plan_replicates, profile_table, recorded_core_seconds, rung_doc,
+                                run_values, simulations, statistics_rung, tradeoff_table)
 from silostudy.validate import ConfigError
 from workflowcopy import SNAKEMAKE, workdir
 
@@ -196,6 +196,25 @@ def test_plan_gives_each_lever_its_stein_total_within_the_budget(rng):
     assert set(plan.values()) == {4} and cost <= spent + 1.5 * per_replicate
     # run afresh, the plan costs its fills at the recorded mean per fill: 4 of 3 pilot fills
     assert fresh_core_seconds(values, rung_sim, plan) == pytest.approx(spent * 4 / 3)
+
+
+def test_the_budget_counts_a_simulation_that_several_rungs_share_once(rng):
+    """Rungs that run one simulation (a lever's reference that is another's rung, the statistical
+    levers' rungs on the base runs) carry the same runs: what the plan counts as spent takes
+    each simulation once, at its full cost, so a budget the runs fit is not read as spent."""
+    values = values_of(0.3, [0.0, -0.004, -0.08], 0.01, 3, rng)
+    shared = {("dt_fraction", 0.01): "ref", ("dt_fraction", 0.1): "fast",
+              ("dt_fraction", 0.4): "fast"}
+    per_rung = values.core_seconds.sum(["case", "replicate"])
+    ref, fast = (float(per_rung.sel(rung=f"dt_fraction={v:g}")) for v in (0.01, 0.1))
+    assert recorded_core_seconds(values, shared) == pytest.approx(ref + fast)
+    assert recorded_core_seconds(values, shared) < float(per_rung.sum())
+    # a budget for the pilot and one more replicate of both simulations, counted once
+    budget = ((ref + fast) * 4 / 3 + 1.0) / 3600
+    plan, need, cost = plan_replicates(values, LEVERS, {"Q": {"D30mm_f0.3Hz": 0.01}}, 3, 20,
+                                       budget, shared)
+    assert need["dt_fraction"] > 4 and plan == {"ref": 4, "fast": 4}
+    assert cost == pytest.approx((ref + fast) * 4 / 3)
 
 
 def test_plan_keeps_the_replicates_already_run_when_the_budget_is_smaller(rng):

@@ -414,12 +414,30 @@ def lever_needs(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     return need
 
 
+def _per_simulation(per_rung: np.ndarray, values: xr.Dataset,
+                    rung_sim: dict[tuple, str]) -> dict[str, float]:
+    """{simulation: the largest of `per_rung` (one figure a rung) over the rungs that run it}.
+    Rungs of several levers can run one simulation (a lever's reference that is another's rung,
+    the statistical levers' rungs on the base runs, whose recorded cost is the shortened run's):
+    the simulation is counted once, at its full cost."""
+    names = list(values.rung.values)
+    out: dict[str, float] = {}
+    for (lever, value), sim in rung_sim.items():
+        c = float(per_rung[names.index(f"{lever}={value:g}")])
+        out[sim] = max(out.get(sim, c), c)
+    return out
+
+
 def simulation_costs(values: xr.Dataset, rung_sim: dict[tuple, str]) -> dict[str, float]:
     """{simulation: core-seconds of one fill of it, all cases}, from the mean of its runs."""
     per_run = finite_mean(values["core_seconds"].values, axis=2)      # (rung, case)
-    names = list(values.rung.values)
-    return {sim: float(np.nansum(per_run[names.index(f"{lever}={value:g}")]))
-            for (lever, value), sim in rung_sim.items()}
+    return _per_simulation(np.nansum(per_run, axis=1), values, rung_sim)
+
+
+def recorded_core_seconds(values: xr.Dataset, rung_sim: dict[tuple, str]) -> float:
+    """Core-seconds of the runs recorded so far, each simulation counted once."""
+    per_rung = np.nansum(values["core_seconds"].values, axis=(1, 2))
+    return float(sum(_per_simulation(per_rung, values, rung_sim).values()))
 
 
 def fresh_core_seconds(values: xr.Dataset, rung_sim: dict[tuple, str],
@@ -441,7 +459,7 @@ def plan_replicates(values: xr.Dataset, levers: dict, targets: dict, pilot: int,
     decides only the fills still to run; Stein's rule still reads the pilot alone)."""
     need = lever_needs(values, levers, targets, pilot, max_replicates)
     sim_cost = simulation_costs(values, rung_sim)
-    spent = float(np.nansum(values["core_seconds"].values))
+    spent = recorded_core_seconds(values, rung_sim)
     bad = bad_rungs(values)
     sims_of = {lv: sorted({rung_sim[(lv, float(v))] for v in spec["rungs"]
                            if not {f"{lv}={float(v):g}", f"{lv}={float(spec['reference']):g}"}
