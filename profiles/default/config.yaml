@@ -17,6 +17,6 @@ scheduler: greedy
 # of a core and growing (11% over a 59 min sitting, 18% by its end). With 1/1m they are 60 times
 # fewer: 66 s of Snakemake CPU in a 1 h 53 min sitting of the trade study, 1% of a core. The limit
 # itself (1000 jobs a minute) never binds on two cores, and jobs still start the moment one ends
-# (a finished job wakes the loop itself). The Snakefile cancels the timers left when the workflow
-# ends, so Snakemake exits at once.
+# (a finished job wakes the loop itself). workflow/rules/hooks.smk (included by the Snakefile)
+# cancels the timers left when the workflow ends, so Snakemake exits at once.
 max-jobs-per-timespan: 1000/1m
