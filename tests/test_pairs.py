@@ -2,6 +2,7 @@
 dissipation as a plain row-by-row loop over the list, also for a row longer than a batch, and
 its contact-law loop vectorises."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -124,11 +125,14 @@ def test_contact_output_and_energy_books_leave_the_forces_unchanged_bit_for_bit(
 
 
 def test_the_contact_law_loop_vectorises():
-    """The point of the columns: LLVM turns the law's loop into vector code (its IR has a
-    vector body over doubles). A contact parameter or a branch added to the law that breaks
-    this would cost ~6 ns a contact or more (pairs.py's docstring)."""
+    """The point of the columns: LLVM turns the law's loops (alike grains, with the reduced
+    radius and mass as constants, and unlike ones, with them in columns) into vector code:
+    two vector bodies over doubles in the IR. A contact parameter or a branch added to the law
+    that breaks this would cost ~6 ns a contact or more (pairs.py's docstring)."""
     law = njit(fastmath=FASTMATH, error_model="numpy")(pairs.contact_law.py_func)
     c = contact(material())
-    law(4, c, 1e-5, False, np.ones((pairs.COLUMNS, pairs.BATCH)))
+    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 1e-3, 1e-4, False, False)
+    law(4, c, run, np.ones((pairs.COLUMNS, pairs.BATCH)))
     ir = law.inspect_llvm(law.signatures[0])
-    assert "vector.body" in ir and "x double>" in ir
+    bodies = re.findall(r"^vector\.body[0-9]*:", ir, flags=re.M)
+    assert len(bodies) == 2 and "x double>" in ir, bodies

@@ -42,7 +42,7 @@ from .contact import elastic_energy, hertz_mindlin
 #: every column of a contact in the same L1 set (conflict misses; measured ~2.8x slower in a
 #: scratch harness, as was 1024); 64-1024 with padded rows ran no faster than 256.
 BATCH = 256
-# the columns of a batch: inputs of the law ...
+# the columns of a batch: inputs of the law (R_EFF, M_EFF only for unlike grains) ...
 NX, NY, NZ, OVERLAP, R_EFF, M_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z = range(12)
 # ... its outputs ...
 FX, FY, FZ, NEW_XI_X, NEW_XI_Y, NEW_XI_Z, DISSIPATED = range(12, 19)
@@ -52,21 +52,35 @@ COLUMNS = 21
 
 
 @kernel()
-def contact_law(m, c, dt, track, cols):
+def contact_law(m, c, run, cols):
     """The law over the first m contacts of the columns: forces, new springs and dissipation
-    (vectorised)."""
-    for q in range(m):
-        fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
-            c, cols[NX, q], cols[NY, q], cols[NZ, q], cols[OVERLAP, q], cols[R_EFF, q],
-            cols[M_EFF, q], cols[VX, q], cols[VY, q], cols[VZ, q], cols[XI_X, q],
-            cols[XI_Y, q], cols[XI_Z, q], dt, track)
-        cols[FX, q] = fx
-        cols[FY, q] = fy
-        cols[FZ, q] = fz
-        cols[NEW_XI_X, q] = hx
-        cols[NEW_XI_Y, q] = hy
-        cols[NEW_XI_Z, q] = hz
-        cols[DISSIPATED, q] = d
+    (vectorised). With run.mono_r_eff > 0 the reduced radius and mass are run's constants, not
+    columns (two stores a pair fewer in the gather, two loads a contact fewer here)."""
+    dt = run.dt
+    track = run.track
+    if run.mono_r_eff > 0.0:
+        r_eff = run.mono_r_eff
+        m_eff = run.mono_m_eff
+        for q in range(m):
+            law_at(q, c, r_eff, m_eff, dt, track, cols)
+    else:
+        for q in range(m):
+            law_at(q, c, cols[R_EFF, q], cols[M_EFF, q], dt, track, cols)
+
+
+@kernel(inline="always")
+def law_at(q, c, r_eff, m_eff, dt, track, cols):
+    """The law for contact q of the columns, its outputs into them."""
+    fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
+        c, cols[NX, q], cols[NY, q], cols[NZ, q], cols[OVERLAP, q], r_eff, m_eff, cols[VX, q],
+        cols[VY, q], cols[VZ, q], cols[XI_X, q], cols[XI_Y, q], cols[XI_Z, q], dt, track)
+    cols[FX, q] = fx
+    cols[FY, q] = fy
+    cols[FZ, q] = fz
+    cols[NEW_XI_X, q] = hx
+    cols[NEW_XI_Y, q] = hy
+    cols[NEW_XI_Z, q] = hz
+    cols[DISSIPATED, q] = d
 
 
 @kernel()
@@ -90,7 +104,7 @@ def pair_block(lo, hi, g, p, c, run, acc):
         while last < hi and m + row_start[last + 1] - row_start[last] <= size:
             m = gather_rows(last, g, p, run, cols, pair, m)
             last += 1
-        contact_law(m, c, run.dt, run.track, cols)
+        contact_law(m, c, run, cols)
         scatter_rows(first, last, m, g, p, run, cols, pair, acc)
         first = last
 
@@ -143,10 +157,7 @@ def gather_rows(i, g, p, run, cols, pair, m):
         cols[VX, m] = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
         cols[VY, m] = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
         cols[VZ, m] = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
-        if run.mono_r_eff > 0.0:
-            cols[R_EFF, m] = run.mono_r_eff
-            cols[M_EFF, m] = run.mono_m_eff
-        else:
+        if run.mono_r_eff <= 0.0:        # (alike grains: the law takes run's constants)
             mj = g.mass[j]
             cols[R_EFF, m] = ri * rj / reach
             cols[M_EFF, m] = mi * mj / (mi + mj)
