@@ -10,7 +10,7 @@ from numba import njit
 
 from conftest import contact, material
 
-from silostudy.dem import pairs
+from silostudy.dem import columns, pairs
 from silostudy.dem.contact import hertz_mindlin
 from silostudy.dem.jit import FASTMATH
 from silostudy.dem.state import Grains, Pairs, Run
@@ -126,13 +126,12 @@ def test_contact_output_and_energy_books_leave_the_forces_unchanged_bit_for_bit(
 
 def test_the_contact_law_loop_vectorises():
     """The point of the columns: LLVM turns the law's loops (alike grains, with the reduced
-    radius and mass as constants, and unlike ones, with them in columns) into vector code:
+    radius and mass as constants, and unlike ones or walls, with them in columns) into vector code:
     two vector bodies over doubles in the IR. A contact parameter or a branch added to the law
     that breaks this would cost ~6 ns a contact or more (pairs.py's docstring)."""
-    law = njit(fastmath=FASTMATH, error_model="numpy")(pairs.contact_law.py_func)
+    law = njit(fastmath=FASTMATH, error_model="numpy")(columns.contact_law.py_func)
     c = contact(material())
-    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 1e-3, 1e-4, False, False)
-    law(4, c, run, np.ones((pairs.COLUMNS, pairs.BATCH)))
+    law(4, c, 1e-3, 1e-4, 1e-5, False, np.ones((columns.COLUMNS, columns.BATCH)))
     ir = law.inspect_llvm(law.signatures[0])
     bodies = re.findall(r"^vector\.body[0-9]*:", ir, flags=re.M)
     assert len(bodies) == 2 and "x double>" in ir, bodies

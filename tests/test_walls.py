@@ -8,8 +8,9 @@ import textwrap
 import numpy as np
 import pytest
 
+from silostudy.dem.contact import hertz_mindlin
 from silostudy.dem.wallkinds import KINDS, kind_named, walls_schema
-from silostudy.dem.walls import WallSet, wall_closest
+from silostudy.dem.walls import WallSet, surface_velocity, wall_closest
 from silostudy.scene import scene_from_dict
 from silostudy.validate import ConfigError
 
@@ -137,3 +138,99 @@ def test_a_test_only_kind_is_one_table_entry(tmp_path):
     e, vx, z = (float(v) for v in res.stdout.split())
     assert e == pytest.approx(0.9, rel=0.01)
     assert abs(vx) < 1e-9 and z > 0.0229
+
+
+def scalar_wall_forces(g, walls, c, dt, track, wall_xi, wall_force, out):
+    """The reference: each grain's walls one contact at a time with the law inlined (the pass
+    the batched one replaced), summed per grain in wall order into out[i] (W_* columns)."""
+    for i in range(g.pos.shape[0]):
+        x, y, z = g.pos[i, 0], g.pos[i, 1], g.pos[i, 2]
+        r = g.radius[i]
+        s = np.zeros(7)
+        for w in range(walls.kind.shape[0]):
+            if (g.wall_near[i] >> w) & 1 == 0:
+                continue
+            cx, cy, cz, valid = wall_closest(walls, w, x, y, z)
+            ddx, ddy, ddz = x - cx, y - cy, z - cz
+            dist2 = ddx * ddx + ddy * ddy + ddz * ddz
+            if not valid or dist2 >= r * r or dist2 == 0.0:
+                wall_xi[i, w] = 0.0
+                wall_force[i, w] = 0.0
+                continue
+            dist = math.sqrt(dist2)
+            nx, ny, nz = ddx / dist, ddy / dist, ddz / dist
+            arm = r if c.wall_arm_radius > 0.0 else dist
+            bx, by, bz = -arm * nx, -arm * ny, -arm * nz
+            vx = g.vpred[i, 0] + g.wpred[i, 1] * bz - g.wpred[i, 2] * by
+            vy = g.vpred[i, 1] + g.wpred[i, 2] * bx - g.wpred[i, 0] * bz
+            vz = g.vpred[i, 2] + g.wpred[i, 0] * by - g.wpred[i, 1] * bx
+            if walls.omega[w] != 0.0:
+                ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
+                vx -= ux
+                vy -= uy
+                vz -= uz
+            gx, gy, gz, xix, xiy, xiz, d = hertz_mindlin(
+                c, nx, ny, nz, r - dist, r, g.mass[i], vx, vy, vz, wall_xi[i, w, 0],
+                wall_xi[i, w, 1], wall_xi[i, w, 2], dt, track)
+            wall_xi[i, w, 0], wall_xi[i, w, 1], wall_xi[i, w, 2] = xix, xiy, xiz
+            wall_force[i, w, 0], wall_force[i, w, 1], wall_force[i, w, 2] = gx, gy, gz
+            s[0] += gx
+            s[1] += gy
+            s[2] += gz
+            s[3] += by * gz - bz * gy
+            s[4] += bz * gx - bx * gz
+            s[5] += bx * gy - by * gx
+            s[6] += d
+        out[i] = s
+
+
+@pytest.mark.parametrize("arm_radius", [False, True])
+def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, arm_radius):
+    """silostudy.dem.walls.wall_block (contacts gathered into columns, the vectorised law, the
+    sums per grain in wall order) against the loop over each grain's walls with the scalar law:
+    more contacts than a batch holds (the batch is flushed mid-grain), unlike grains, a turning
+    plate with a hole and a cylinder, springs that stick and slide, grains near a wall they do
+    not touch (their springs cleared). Equal bit for bit."""
+    from numba import njit
+
+    from conftest import contact, material
+    from silostudy.dem.columns import BATCH
+    from silostudy.dem.jit import FASTMATH
+    from silostudy.dem.state import Grains, Run
+    from silostudy.dem.walls import WALL_SUMS, wall_block
+
+    n = 4 * BATCH
+    rc, r_hole = 0.05, 0.01
+    w = WallSet()
+    w.add_plate((0, 0, 0), (0, 0, 1), r_in=r_hole, omega=6.0)
+    w.add_cylinder((0, 0, 0), (0, 0, 1), rc)
+    walls = w.arrays()
+    radius = rng.uniform(2.5e-3, 3.2e-3, n)
+    phi = rng.uniform(0, 2 * math.pi, n)
+    rho = np.where(rng.random(n) < 0.5, rc - radius * rng.uniform(0.9, 1.1, n),
+                   rng.uniform(0, rc - 4e-3, n))        # half against the cylinder
+    z = np.where(rng.random(n) < 0.6, radius * rng.uniform(0.95, 1.05, n),
+                 rng.uniform(0.01, 0.05, n))            # most on the plate (some over the hole)
+    pos = np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])
+    mass = 2655.0 * 4.0 / 3.0 * math.pi * radius ** 3
+    xi = rng.normal(scale=2e-6, size=(n, 2, 3))
+    g = Grains(pos, np.zeros((n, 3)), np.zeros((n, 3)), rng.normal(scale=0.2, size=(n, 3)),
+               rng.normal(scale=20.0, size=(n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), radius,
+               mass, 1 / mass, 1 / mass, np.zeros(n), np.zeros((0, 4)), xi.copy(),
+               np.full((n, 2, 3), 7.0), np.full(n, 3, dtype=np.int64))
+    c = contact(material(e=0.5, mu=0.3, youngs=5e7, wall_lever="radius" if arm_radius
+                         else "surface"))
+    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 0.0, 0.0, True, True)
+    batched = np.zeros((n, WALL_SUMS))
+    wall_block(0, n, g, walls, c, run, batched)
+
+    reference = np.zeros((n, WALL_SUMS))
+    ref_xi, ref_force = xi.copy(), np.full((n, 2, 3), 7.0)
+    njit(fastmath=FASTMATH, error_model="numpy")(scalar_wall_forces)(
+        g, walls, c, run.dt, True, ref_xi, ref_force, reference)
+    touching = np.abs(ref_force).sum(axis=2) != 0                    # (grain, wall) contacts
+    assert np.count_nonzero(touching) > 1.5 * BATCH                   # a batch flushed
+    assert np.count_nonzero(~touching) > 0                            # cleared by a release
+    np.testing.assert_array_equal(batched, reference)
+    np.testing.assert_array_equal(g.wall_xi, ref_xi)
+    np.testing.assert_array_equal(g.wall_force, ref_force)

@@ -2,12 +2,10 @@
 
 `Contact` holds the law's constants, built once from the material by `Contact.of(material)`; the
 kernels take it whole. One function, `hertz_mindlin`, serves grain-grain and grain-wall contacts.
-It sees scalars only and returns a tuple, so it inlines into the pair and wall loops without
-allocation. The grain-grain pass calls it in a loop over contacts gathered into columns, which
-LLVM vectorises, turning its branches into selects (silostudy.dem.pairs; tests/test_pairs.py
-checks it): a branch added here must stay one that LLVM can do so with (no loads or stores
-under it). The walls call it one contact at a time, where the branches skip the rare square
-roots and divisions.
+It sees scalars only and returns a tuple, so it inlines without allocation. The grain-grain and
+grain-wall passes call it in a loop over contacts gathered into columns, which LLVM vectorises,
+turning its branches into selects (silostudy.dem.columns; tests/test_pairs.py checks it): a
+branch added here must stay one that LLVM can do so with (no loads or stores under it).
 
 Conventions: `n` is the unit normal pointing from the partner (grain j or the wall) towards grain i;
 `overlap` delta > 0; `(vx, vy, vz)` is the velocity of i relative to the partner at the contact point;

@@ -18,7 +18,7 @@ from .neighbours import build_pairs, carry_history, cell_sort
 from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
 from .state import Grains, Pairs, Run, Work
 from .stepper import advance, compute_forces
-from .walls import (WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
+from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
                     wall_max_overlap, walls_near)
 
 #: per-grain arrays that travel together through sorting and removal
@@ -183,7 +183,8 @@ class Engine:
         blocks = numba.get_num_threads()
         work = self.__dict__.get("_work")
         if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
-            work = Work(np.zeros((blocks, self.n, 6)), self.pos_build)
+            work = Work(np.zeros((blocks, self.n, 6)), np.zeros((self.n, WALL_SUMS)),
+                        self.pos_build)
         self._work = work._replace(pos_build=self.pos_build)
         return grains, pairs, self._work
 

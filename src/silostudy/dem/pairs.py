@@ -10,10 +10,10 @@ Torques use the branch length a = r - overlap/2 to the contact point in the midd
 A block runs in three passes over batches of whole rows (BATCH contacts or more):
   1. gather (scalar, without a branch on whether a pair touches): every pair's normal, overlap,
      branch lengths, relative velocity at the contact point and spring go to the next free place
-     of the columns (one row of `cols` a quantity, index constants below), which only a pair
+     of the columns (silostudy.dem.columns: one row of `cols` a quantity), which only a pair
      that touches keeps; the list's springs are zeroed (a pair that parted keeps the zero);
-  2. the contact law (silostudy.dem.contact.hertz_mindlin) over the columns, one loop that LLVM
-     vectorises (4 contacts per AVX2 instruction; it turns the law's branches into selects);
+  2. the contact law over the columns (silostudy.dem.columns.contact_law: one loop that LLVM
+     vectorises; for alike grains the reduced radius and mass are constants, not columns);
   3. scatter (scalar): the springs back to the list, force and torque onto j, row sums onto i,
      in the same order as a row-by-row loop.
 The same operations in the same order as the row-by-row loop with the law inlined that this
@@ -34,53 +34,11 @@ import math
 
 import numpy as np
 
+from .columns import (ARM_I, ARM_J, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EFF, NEW_XI_X,
+                      NEW_XI_Y, NEW_XI_Z, NX, NY, NZ, OVERLAP, R_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z,
+                      contact_law)
+from .contact import elastic_energy
 from .jit import kernel
-
-from .contact import elastic_energy, hertz_mindlin
-
-#: contacts per batch (at least: a batch holds whole rows). Not 512: a column stride of 4 KB puts
-#: every column of a contact in the same L1 set (conflict misses; measured ~2.8x slower in a
-#: scratch harness, as was 1024); 64-1024 with padded rows ran no faster than 256.
-BATCH = 256
-# the columns of a batch: inputs of the law (R_EFF, M_EFF only for unlike grains) ...
-NX, NY, NZ, OVERLAP, R_EFF, M_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z = range(12)
-# ... its outputs ...
-FX, FY, FZ, NEW_XI_X, NEW_XI_Y, NEW_XI_Z, DISSIPATED = range(12, 19)
-# ... and the branch lengths a_i, a_j (m)
-ARM_I, ARM_J = range(19, 21)
-COLUMNS = 21
-
-
-@kernel()
-def contact_law(m, c, run, cols):
-    """The law over the first m contacts of the columns: forces, new springs and dissipation
-    (vectorised). With run.mono_r_eff > 0 the reduced radius and mass are run's constants, not
-    columns (two stores a pair fewer in the gather, two loads a contact fewer here)."""
-    dt = run.dt
-    track = run.track
-    if run.mono_r_eff > 0.0:
-        r_eff = run.mono_r_eff
-        m_eff = run.mono_m_eff
-        for q in range(m):
-            law_at(q, c, r_eff, m_eff, dt, track, cols)
-    else:
-        for q in range(m):
-            law_at(q, c, cols[R_EFF, q], cols[M_EFF, q], dt, track, cols)
-
-
-@kernel(inline="always")
-def law_at(q, c, r_eff, m_eff, dt, track, cols):
-    """The law for contact q of the columns, its outputs into them."""
-    fx, fy, fz, hx, hy, hz, d = hertz_mindlin(
-        c, cols[NX, q], cols[NY, q], cols[NZ, q], cols[OVERLAP, q], r_eff, m_eff, cols[VX, q],
-        cols[VY, q], cols[VZ, q], cols[XI_X, q], cols[XI_Y, q], cols[XI_Z, q], dt, track)
-    cols[FX, q] = fx
-    cols[FY, q] = fy
-    cols[FZ, q] = fz
-    cols[NEW_XI_X, q] = hx
-    cols[NEW_XI_Y, q] = hy
-    cols[NEW_XI_Z, q] = hz
-    cols[DISSIPATED, q] = d
 
 
 @kernel()
@@ -104,7 +62,7 @@ def pair_block(lo, hi, g, p, c, run, acc):
         while last < hi and m + row_start[last + 1] - row_start[last] <= size:
             m = gather_rows(last, g, p, run, cols, pair, m)
             last += 1
-        contact_law(m, c, run, cols)
+        contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
         scatter_rows(first, last, m, g, p, run, cols, pair, acc)
         first = last
 

@@ -65,4 +65,5 @@ class Work(NamedTuple):
     """Scratch space, reused from call to call."""
 
     acc: np.ndarray          # (blocks, n, 6): one force/torque accumulator per block of rows
+    wall_acc: np.ndarray     # (n, walls.WALL_SUMS): each grain's wall force, torque, dissipation
     pos_build: np.ndarray    # (n, 3) m: positions at the last list build

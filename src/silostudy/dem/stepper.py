@@ -9,8 +9,8 @@ Every kernel takes the bundles whole (silostudy.dem.state: g grains, p pairs, ru
 walls: silostudy.dem.walls.Walls; c: silostudy.dem.contact.Contact). Inside a `prange` loop,
 Numba 0.68 loses writes made through a named tuple's attribute (reads are right; see
 silostudy.dem.state): the parallel loops here write only to arrays unpacked before the loop,
-passed to the inlined per-grain helpers, and call the per-block pair loop as a compiled function,
-not an inlined one (tests/test_engine.py checks that the writes land).
+passed to the inlined per-grain helpers, and call the per-block pair and wall passes as compiled
+functions, not inlined ones (tests/test_engine.py checks that the writes land).
 """
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ from numba import prange
 from .integrate import drift, rotate_quaternions
 from .jit import kernel
 from .pairs import pair_block
-from .walls import wall_forces_on_grain
+from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
+                    wall_block)
 
 
 @kernel(parallel=True)
@@ -28,7 +29,8 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
 
     work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks),
     zero on entry; the pass that sums them per grain leaves them zero again (one pass over them
-    a step instead of two). With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused
+    a step instead of two). The walls' sums go to work.wall_acc (one row a grain: the blocks'
+    grains do not overlap), added after the pairs' and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused
     into the same pass.
     """
     n = g.pos.shape[0]
@@ -40,9 +42,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     mass = g.mass
     inv_mass = g.inv_mass
     wall_near = g.wall_near
-    wall_xi = g.wall_xi
-    wall_force = g.wall_force
-    dt = run.dt
+    wall_acc = work.wall_acc
     track = run.track
     gx = run.gx
     gy = run.gy
@@ -52,6 +52,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
         lo = b * n // blocks
         hi = (b + 1) * n // blocks
         pair_block(lo, hi, g, p, c, run, acc[b])
+        wall_block(lo, hi, g, walls, c, run, wall_acc)
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -73,16 +74,16 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
             acc[b, i, 4] = 0.0
             acc[b, i, 5] = 0.0
         if wall_near[i] != 0:
-            wfx, wfy, wfz, wtx, wty, wtz, d = wall_forces_on_grain(i, g, walls, c, dt, track,
-                                                                   wall_xi, wall_force)
-            fx += wfx
-            fy += wfy
-            fz += wfz
-            tx += wtx
-            ty += wty
-            tz += wtz
+            fx += wall_acc[i, W_FX]
+            fy += wall_acc[i, W_FY]
+            fz += wall_acc[i, W_FZ]
+            tx += wall_acc[i, W_TX]
+            ty += wall_acc[i, W_TY]
+            tz += wall_acc[i, W_TZ]
             if track:
-                dissipated[i] += d
+                dissipated[i] += wall_acc[i, W_DISSIPATED]
+            for k in range(WALL_SUMS):
+                wall_acc[i, k] = 0.0
         m = mass[i]
         fx += m * gx
         fy += m * gy

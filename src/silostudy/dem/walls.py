@@ -8,6 +8,8 @@ angular speed omega (rad/s); the wall velocity at the contact point c is omega a
 
 `WallSet` holds the walls of a scene; `WallSet.arrays()` gives the `Walls` bundle the kernels
 take whole: kind codes, points, axes, parameters (named columns per kind), angular speeds.
+`wall_block` evaluates the grain-wall contacts of a block of grains in batches, with the law
+vectorised over columns (silostudy.dem.columns) as the grain-grain pass does.
 """
 from __future__ import annotations
 
@@ -17,7 +19,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import prange
 
-from .contact import elastic_energy, hertz_mindlin
+from .columns import (ARM_I, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EFF, NEW_XI_X, NEW_XI_Y,
+                      NEW_XI_Z, NX, NY, NZ, OVERLAP, R_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z,
+                      contact_law)
+from .contact import elastic_energy
 from .jit import kernel
 from .wallkinds import CYLINDER, KINDS, PARAMS, PLATE, kind_named  # noqa: F401 (re-exported)
 
@@ -205,73 +210,119 @@ def walls_near(pos_build, radius, margin, walls, wall_xi, wall_force, near):
         near[i] = bits
 
 
-@kernel(inline="always")
-def wall_forces_on_grain(i, g, walls, c, dt, track, wall_xi, wall_force):
-    """Force, torque and dissipated energy on grain i from the walls it is near (bit w of
-    g.wall_near[i], see walls_near); updates wall_xi[i] (and wall_force[i] when a scene asked
-    for contact output). `g`: the grain bundle (read only), `c`: the Contact. The arrays it
-    writes come as arguments: it is inlined into a prange loop (see dem.stepper)."""
-    near = g.wall_near[i]
+#: the grain-wall accumulator's columns (per grain, summed over its walls in wall order)
+W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, W_DISSIPATED = range(7)
+WALL_SUMS = 7
+
+
+@kernel()
+def wall_block(lo, hi, g, walls, c, run, wacc):
+    """Force, torque and dissipated energy from the walls on grains lo..hi-1 that are near some
+    (bit w of g.wall_near[i], see walls_near), summed per grain over its walls into wacc[i]
+    (zero on entry; W_* columns); updates g.wall_xi (and g.wall_force when a scene asked for
+    contact output). Batches of BATCH contacts in columns (silostudy.dem.columns): a scalar
+    gather (the closest point, the normal, the velocity at the contact), the vectorised law, a
+    scalar scatter in the gather's order, so each grain's walls add up in wall order as in a
+    loop over them. A compiled function (not inlined): it writes through the bundle, and runs
+    from a prange loop (see dem.stepper)."""
+    cols = np.empty((COLUMNS, BATCH))
+    who = np.empty(BATCH, dtype=np.int64)      # grain i * walls + wall w of a contact
+    nw = walls.kind.shape[0]
+    near = g.wall_near
     pos = g.pos
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    tx = 0.0
-    ty = 0.0
-    tz = 0.0
-    diss = 0.0
-    x = pos[i, 0]
-    y = pos[i, 1]
-    z = pos[i, 2]
-    r = g.radius[i]
-    for w in range(walls.kind.shape[0]):
-        if (near >> w) & 1 == 0:
+    vpred = g.vpred
+    wpred = g.wpred
+    wall_xi = g.wall_xi
+    m = 0
+    for i in range(lo, hi):
+        bits = near[i]
+        if bits == 0:
             continue
-        cx, cy, cz, valid = wall_closest(walls, w, x, y, z)
-        ddx = x - cx
-        ddy = y - cy
-        ddz = z - cz
-        dist2 = ddx * ddx + ddy * ddy + ddz * ddz
-        if not valid or dist2 >= r * r or dist2 == 0.0:
-            _release(i, w, wall_xi, wall_force)
-            continue
-        dist = math.sqrt(dist2)
-        nx = ddx / dist
-        ny = ddy / dist
-        nz = ddz / dist
-        overlap = r - dist
-        # branch vector from the centre to the contact point on the wall surface: -dist * n
-        # (lever arm r - overlap; README, "The DEM core"), or -r n (c.wall_arm_radius)
-        arm = r if c.wall_arm_radius > 0.0 else dist
-        bx = -arm * nx
-        by = -arm * ny
-        bz = -arm * nz
-        vx = g.vpred[i, 0] + g.wpred[i, 1] * bz - g.wpred[i, 2] * by
-        vy = g.vpred[i, 1] + g.wpred[i, 2] * bx - g.wpred[i, 0] * bz
-        vz = g.vpred[i, 2] + g.wpred[i, 0] * by - g.wpred[i, 1] * bx
-        if walls.omega[w] != 0.0:
-            ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
-            vx -= ux
-            vy -= uy
-            vz -= uz
-        gx, gy, gz, xix, xiy, xiz, d = hertz_mindlin(
-            c, nx, ny, nz, overlap, r, g.mass[i], vx, vy, vz,
-            wall_xi[i, w, 0], wall_xi[i, w, 1], wall_xi[i, w, 2], dt, track)
-        wall_xi[i, w, 0] = xix
-        wall_xi[i, w, 1] = xiy
-        wall_xi[i, w, 2] = xiz
+        x = pos[i, 0]
+        y = pos[i, 1]
+        z = pos[i, 2]
+        r = g.radius[i]
+        for w in range(nw):
+            if (bits >> w) & 1 == 0:
+                continue
+            cx, cy, cz, valid = wall_closest(walls, w, x, y, z)
+            ddx = x - cx
+            ddy = y - cy
+            ddz = z - cz
+            dist2 = ddx * ddx + ddy * ddy + ddz * ddz
+            if not valid or dist2 >= r * r or dist2 == 0.0:
+                _release(i, w, wall_xi, g.wall_force)
+                continue
+            dist = math.sqrt(dist2)
+            nx = ddx / dist
+            ny = ddy / dist
+            nz = ddz / dist
+            # branch vector from the centre to the contact point on the wall surface: -dist * n
+            # (lever arm r - overlap; README, "The DEM core"), or -r n (c.wall_arm_radius)
+            arm = r if c.wall_arm_radius > 0.0 else dist
+            bx = -arm * nx
+            by = -arm * ny
+            bz = -arm * nz
+            vx = vpred[i, 0] + wpred[i, 1] * bz - wpred[i, 2] * by
+            vy = vpred[i, 1] + wpred[i, 2] * bx - wpred[i, 0] * bz
+            vz = vpred[i, 2] + wpred[i, 0] * by - wpred[i, 1] * bx
+            if walls.omega[w] != 0.0:
+                ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
+                vx -= ux
+                vy -= uy
+                vz -= uz
+            cols[NX, m] = nx
+            cols[NY, m] = ny
+            cols[NZ, m] = nz
+            cols[OVERLAP, m] = r - dist
+            cols[R_EFF, m] = r
+            cols[M_EFF, m] = g.mass[i]
+            cols[VX, m] = vx
+            cols[VY, m] = vy
+            cols[VZ, m] = vz
+            cols[XI_X, m] = wall_xi[i, w, 0]
+            cols[XI_Y, m] = wall_xi[i, w, 1]
+            cols[XI_Z, m] = wall_xi[i, w, 2]
+            cols[ARM_I, m] = arm
+            who[m] = i * nw + w
+            m += 1
+            if m == BATCH:
+                contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
+                _wall_scatter(m, nw, g, cols, who, wacc)
+                m = 0
+    contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
+    _wall_scatter(m, nw, g, cols, who, wacc)
+
+
+@kernel(inline="always")
+def _wall_scatter(m, nw, g, cols, who, wacc):
+    """The m wall contacts of the columns onto their grains' sums and springs, in order."""
+    wall_xi = g.wall_xi
+    wall_force = g.wall_force
+    for q in range(m):
+        i = who[q] // nw
+        w = who[q] - i * nw
+        gx = cols[FX, q]
+        gy = cols[FY, q]
+        gz = cols[FZ, q]
+        wall_xi[i, w, 0] = cols[NEW_XI_X, q]
+        wall_xi[i, w, 1] = cols[NEW_XI_Y, q]
+        wall_xi[i, w, 2] = cols[NEW_XI_Z, q]
         if wall_force.shape[0] > 0:
             wall_force[i, w, 0] = gx
             wall_force[i, w, 1] = gy
             wall_force[i, w, 2] = gz
-        fx += gx
-        fy += gy
-        fz += gz
-        tx += by * gz - bz * gy
-        ty += bz * gx - bx * gz
-        tz += bx * gy - by * gx
-        diss += d
-    return fx, fy, fz, tx, ty, tz, diss
+        arm = cols[ARM_I, q]
+        bx = -arm * cols[NX, q]
+        by = -arm * cols[NY, q]
+        bz = -arm * cols[NZ, q]
+        wacc[i, W_FX] += gx
+        wacc[i, W_FY] += gy
+        wacc[i, W_FZ] += gz
+        wacc[i, W_TX] += by * gz - bz * gy
+        wacc[i, W_TY] += bz * gx - bx * gz
+        wacc[i, W_TZ] += bx * gy - by * gx
+        wacc[i, W_DISSIPATED] += cols[DISSIPATED, q]
 
 
 @kernel(inline="always")
