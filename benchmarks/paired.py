@@ -2,12 +2,15 @@
 machine's slow spells cannot bias (both versions live through the same spell).
 
     python benchmarks/paired.py --base HEAD~1 [--new WORKTREE] [--rounds 3] [--skin 0.1]
+                                [--threads 1]
 
 Checks `--base` out into a temporary git worktree (`--new` defaults to this working tree), fills
 the standard benchmark bed once, and in each round runs the serial settled-bed benchmark of both
 versions at the same time, `base` on core 0 and `new` on core 1, then the other way round. Prints
 every round's best-of-3 rate and the ratio new / base per pair, then the mean ratio with its
 95% t interval over pairs and whether it resolves a change. Needs two cores and `taskset`.
+With --threads 2 each version runs alone on both cores with two threads, the two taking turns
+(base then new, then new then base, in each round): a pair is two runs back to back.
 """
 from __future__ import annotations
 
@@ -23,8 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def one(bed: str, skin: float) -> float:
-    """Serial settled-bed rate (best of 3 x 2000 steps) of the silostudy on sys.path."""
+def one(bed: str, skin: float, threads: int = 1) -> float:
+    """Settled-bed rate (best of 3 x 2000 steps) of the silostudy on sys.path."""
     import numba
     import xarray as xr
 
@@ -41,17 +44,20 @@ def one(bed: str, skin: float) -> float:
     if not Path(bed).exists():
         fill(study, 1, bed, log=open(os.devnull, "w"))
     f = xr.load_dataset(bed)
-    numba.set_num_threads(1)
+    numba.set_num_threads(threads)
     e = silo_engine(study, f.position.values, f.velocity.values, f.angular_velocity.values,
                     silo_walls(study.silo_radius))
     e.run(300)
     return best_rate(e, 2000)
 
 
-def launch(src: Path, core: int, bed: str, skin: float) -> subprocess.Popen:
+def launch(src: Path, core: int, bed: str, skin: float, threads: int = 1) -> subprocess.Popen:
+    """One timing run of the tree `src`: on `core` serially, or on cores 0-1 with two threads."""
     env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1"}
-    return subprocess.Popen(["taskset", "-c", str(core), sys.executable, __file__, "--one", bed,
-                             "--skin", str(skin)], env=env, stdout=subprocess.PIPE, text=True)
+    cores = str(core) if threads == 1 else ",".join(str(c) for c in range(threads))
+    return subprocess.Popen(["taskset", "-c", cores, sys.executable, __file__, "--one", bed,
+                             "--skin", str(skin), "--threads", str(threads)], env=env,
+                            stdout=subprocess.PIPE, text=True)
 
 
 def rate(proc: subprocess.Popen) -> float:
@@ -65,10 +71,12 @@ def main() -> None:
     ap.add_argument("--new", default=str(ROOT), help="source tree of the new version")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--skin", type=float, default=0.1, help="neighbour skin in grain diameters")
+    ap.add_argument("--threads", type=int, default=1, choices=(1, 2),
+                    help="1: both versions at once, one core each; 2: in turn, two threads each")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.one:
-        print(one(a.one, a.skin))
+        print(one(a.one, a.skin, a.threads))
         return
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(tmp) / "base"
@@ -81,10 +89,16 @@ def main() -> None:
                 rate(launch(srcs[name], 0, bed, a.skin))
             rows = []
             for _ in range(a.rounds):
-                for cores in ((0, 1), (1, 0)):
-                    procs = {n: launch(srcs[n], c, bed, a.skin) for n, c in zip(srcs, cores)}
-                    r = {n: rate(p) for n, p in procs.items()}
-                    rows.append({"base_core": cores[0], **r, "ratio": r["new"] / r["base"]})
+                if a.threads == 1:
+                    for cores in ((0, 1), (1, 0)):
+                        procs = {n: launch(srcs[n], c, bed, a.skin) for n, c in zip(srcs, cores)}
+                        r = {n: rate(p) for n, p in procs.items()}
+                        rows.append({"base_core": cores[0], **r, "ratio": r["new"] / r["base"]})
+                        print(json.dumps(rows[-1]), flush=True)
+                    continue
+                for turn in (("base", "new"), ("new", "base")):
+                    r = {n: rate(launch(srcs[n], 0, bed, a.skin, a.threads)) for n in turn}
+                    rows.append({"first": turn[0], **r, "ratio": r["new"] / r["base"]})
                     print(json.dumps(rows[-1]), flush=True)
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)])

@@ -188,3 +188,56 @@ def test_every_array_the_parallel_kernels_write_lands(threads):
         assert e.dissipated.sum() > 0 and not np.array_equal(e.vel, v0)
     finally:
         numba.set_num_threads(1)
+
+
+def test_blocks_split_the_rows_by_pairs():
+    """The threads' blocks of rows (stepper.block_first_row): whole rows, in order, covering
+    all rows, each holding its share of the pairs to within one row."""
+    from silostudy.dem.stepper import block_first_row
+    rng = np.random.default_rng(3)
+    lengths = np.concatenate([rng.integers(0, 12, 300), np.zeros(40, dtype=np.int64)])
+    row_start = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    n, pairs = len(lengths), int(row_start[-1])
+    for blocks in (1, 2, 3, 7):
+        first = [block_first_row(b, blocks, row_start) for b in range(blocks + 1)]
+        assert first[0] == 0 and first[-1] == n and all(np.diff(first) >= 0)
+        held = np.diff(row_start[first])
+        assert np.all(np.abs(held - pairs / blocks) <= lengths.max()), (blocks, held)
+
+
+def test_two_threads_repeat_bit_for_bit_and_agree_with_one_to_round_off(rng):
+    """Deterministic for a given thread count (the blocks' accumulators are summed in a fixed
+    order), and the same forces at 1 and 2 threads on one state: the summation order alone
+    differs."""
+    import numba
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+    pos = lattice_in_cylinder(400, RADIUS, 0.025, 0.1, 2)
+    vel = rng.normal(scale=0.2, size=pos.shape)
+
+    def settled(threads):
+        numba.set_num_threads(threads)
+        try:
+            e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.025, 0.0, 2 * math.pi),
+                       dt=1e-5, gravity=(0, 0, -9.81), vel=vel)
+            e.run(4000)
+            return e
+        finally:
+            numba.set_num_threads(1)
+
+    a, b = settled(2), settled(2)
+    np.testing.assert_array_equal(a.pos, b.pos)
+    np.testing.assert_array_equal(a.omega, b.omega)
+    assert a.contacts_per_grain() > 0.5
+    springs = a.pair_xi.copy(), a.g["wall_xi"].copy()
+    forces = {}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        try:
+            a.pair_xi[:] = springs[0]
+            a.g["wall_xi"][:] = springs[1]
+            a._forces()
+            forces[threads] = a.force.copy(), a.torque.copy()
+        finally:
+            numba.set_num_threads(1)
+    for one, two in zip(forces[1], forces[2]):
+        np.testing.assert_allclose(two, one, rtol=0, atol=1e-12 * np.abs(one).max())

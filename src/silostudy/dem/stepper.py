@@ -14,6 +14,7 @@ functions, not inlined ones (tests/test_engine.py checks that the writes land).
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import prange
 
 from .integrate import drift, rotate_quaternions
@@ -23,11 +24,25 @@ from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
                     wall_block)
 
 
+@kernel(inline="always")
+def block_first_row(b, blocks, row_start):
+    """First row of block b of `blocks` (n for b = blocks): blocks of whole rows with about
+    equal numbers of pairs, so that threads get equal work (rows near the free surface or a wall
+    have fewer partners than rows deep in the bed)."""
+    n = row_start.shape[0] - 1
+    if b == 0:
+        return 0
+    if b >= blocks:
+        return n
+    return min(n, np.searchsorted(row_start, b * row_start[n] // blocks))
+
+
 @kernel(parallel=True)
 def compute_forces(g, p, walls, c, run, work, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
-    work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks),
+    work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks, which
+    split the rows by pairs: block_first_row),
     zero on entry; the pass that sums them per grain leaves them zero again (one pass over them
     a step instead of two). The walls' sums go to work.wall_acc (one row a grain: the blocks'
     grains do not overlap), added after the pairs' and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused
@@ -49,8 +64,8 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     gz = run.gz
     blocks = acc.shape[0]
     for b in prange(blocks):
-        lo = b * n // blocks
-        hi = (b + 1) * n // blocks
+        lo = block_first_row(b, blocks, p.row_start)
+        hi = block_first_row(b + 1, blocks, p.row_start)
         pair_block(lo, hi, g, p, c, run, acc[b])
         wall_block(lo, hi, g, walls, c, run, wall_acc)
     for i in prange(n):
