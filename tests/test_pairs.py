@@ -12,6 +12,7 @@ from conftest import contact, material
 
 from silostudy.dem import columns, pairs
 from silostudy.dem.contact import hertz_mindlin
+from silostudy.dem.neighbours import rows_of
 from silostudy.dem.jit import FASTMATH
 from silostudy.dem.state import Grains, Pairs, Run
 
@@ -47,7 +48,8 @@ def scene(rng, n=400, wide_row=0):
                1.0 / (0.4 * mass * radius ** 2), np.zeros(n), np.zeros((0, 4)),
                np.zeros((n, 0, 3)), np.zeros((0, 0, 3)), np.zeros(n, dtype=np.int64))
     xi = rng.normal(scale=1e-6, size=(len(partner), 3))
-    p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)))
+    p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)),
+              rows_of(row_start))
     return g, p
 
 

@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from .contact import Contact
-from .neighbours import build_pairs, carry_history, cell_sort
+from .neighbours import build_pairs, carry_history, cell_sort, rows_of
 from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
 from .state import Grains, Pairs, Run, Work
 from .stepper import advance, compute_forces
@@ -151,6 +151,7 @@ class Engine:
         self.pair_xi = carry_history(full, row_start, partner, self.row_start, self.partner,
                                      self.pair_xi)
         self.row_start, self.partner = row_start, partner
+        self.pair_row = rows_of(row_start)
         npair = partner.shape[0] if self.contact_output else 0
         self.pair_force = np.zeros((npair, 3))
         self.pair_half = np.full(npair, -1.0)
@@ -179,7 +180,8 @@ class Engine:
         grains = Grains(g["pos"], g["vel"], g["omega"], g["vpred"], g["wpred"], g["force"],
                         g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
                         g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
-        pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half)
+        pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
+                      self.pair_row)
         blocks = numba.get_num_threads()
         work = self.__dict__.get("_work")
         if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
@@ -234,7 +236,7 @@ class Engine:
     def contacts_per_grain(self) -> float:
         """Grain-grain contacts per grain now (each contact counted for both grains)."""
         g = self.g
-        rows = np.repeat(np.arange(self.n), np.diff(self.row_start))
+        rows = self.pair_row
         d = g["pos"][rows] - g["pos"][self.partner]
         touching = np.einsum("ij,ij->i", d, d) < (g["radius"][rows] + g["radius"][self.partner]) ** 2
         return 2.0 * float(touching.sum()) / max(self.n, 1)
@@ -265,7 +267,7 @@ class Engine:
         g = self.g
         ids = g["ids"]
         h = self.pair_half
-        rows = np.repeat(np.arange(self.n), np.diff(self.row_start))
+        rows = self.pair_row
         k = np.nonzero(h >= 0.0)[0]
         i, j = rows[k], self.partner[k]
         d = g["pos"][i] - g["pos"][j]
@@ -302,6 +304,7 @@ class Engine:
             self.g[k] = np.array(s[f"g_{k}"])
         for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half"):
             setattr(self, k, np.array(s[k]))
+        self.pair_row = rows_of(self.row_start)
         self.w = self.w._replace(omega=np.array(s["wall_omega"]))
         self.removed_ids = [int(i) for i in s["removed_ids"]]
         step, rebuilds, diss, work, approach = s["scalars"]

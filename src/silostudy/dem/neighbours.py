@@ -166,6 +166,11 @@ def carry_history(order, row_start, partner, old_row_start, old_partner, old_xi)
     return xi
 
 
+def rows_of(row_start: np.ndarray) -> np.ndarray:
+    """The row i of every pair of a CSR list, (pairs,) int64."""
+    return np.repeat(np.arange(row_start.shape[0] - 1, dtype=np.int64), np.diff(row_start))
+
+
 def brute_force_pairs(pos: np.ndarray, radius: np.ndarray, skin: float) -> set[tuple[int, int]]:
     """All pairs (i < j) closer than r_i + r_j + skin, by the O(N^2) definition (tests only)."""
     diff = pos[:, None, :] - pos[None, :, :]

@@ -7,8 +7,9 @@ afterwards: no two threads write the same memory, and a run is deterministic for
 count (different counts agree to round-off).
 Torques use the branch length a = r - overlap/2 to the contact point in the middle of the overlap.
 
-A block runs in three passes over batches of whole rows (BATCH contacts or more):
-  1. gather (scalar, without a branch on whether a pair touches): every pair's normal, overlap,
+A block runs in three passes over batches of whole rows (BATCH pairs or more):
+  1. gather (scalar, one flat loop over the batch's pairs, each pair's row i from p.row, without
+     a branch on whether a pair touches): every pair's normal, overlap,
      branch lengths, relative velocity at the contact point and spring go to the next free place
      of the columns (silostudy.dem.columns: one row of `cols` a quantity), which only a pair
      that touches keeps; the list's springs are zeroed (a pair that parted keeps the zero);
@@ -57,33 +58,36 @@ def pair_block(lo, hi, g, p, c, run, acc):
     pair = np.empty(size, dtype=np.int64)     # the contact's place in the list (k)
     first = lo
     while first < hi:
-        last = first
-        m = 0
-        while last < hi and m + row_start[last + 1] - row_start[last] <= size:
-            m = gather_rows(last, g, p, run, cols, pair, m)
+        last = first + 1
+        while last < hi and row_start[last + 1] - row_start[first] <= size:
             last += 1
+        m = gather_pairs(row_start[first], row_start[last], g, p, run, cols, pair)
         contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
         scatter_rows(first, last, m, g, p, run, cols, pair, acc)
         first = last
 
 
 @kernel(inline="always")
-def gather_rows(i, g, p, run, cols, pair, m):
-    """Row i's pairs into the columns from place m on, the ones that touch kept; returns the next
-    free place."""
+def gather_pairs(k0, k1, g, p, run, cols, pair):
+    """Pairs k0..k1-1 of the list into the columns, the ones that touch kept; returns how many.
+    One flat loop over the pairs (the row of each from p.row): a loop over rows around it
+    would end at a place that changes from row to row, a branch mispredicted about once a row."""
     pos = g.pos
     vpred = g.vpred
     wpred = g.wpred
     radius = g.radius
+    mass = g.mass
     partner = p.partner
+    pair_row = p.row
     pair_xi = p.xi
-    xi_ = pos[i, 0]
-    yi_ = pos[i, 1]
-    zi_ = pos[i, 2]
-    ri = radius[i]
-    mi = g.mass[i]
-    for k in range(p.row_start[i], p.row_start[i + 1]):
+    m = 0
+    for k in range(k0, k1):
+        i = pair_row[k]
         j = partner[k]
+        xi_ = pos[i, 0]
+        yi_ = pos[i, 1]
+        zi_ = pos[i, 2]
+        ri = radius[i]
         rj = radius[j]
         dx = xi_ - pos[j, 0]
         dy = yi_ - pos[j, 1]
@@ -116,7 +120,8 @@ def gather_rows(i, g, p, run, cols, pair, m):
         cols[VY, m] = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
         cols[VZ, m] = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
         if run.mono_r_eff <= 0.0:        # (alike grains: the law takes run's constants)
-            mj = g.mass[j]
+            mi = mass[i]
+            mj = mass[j]
             cols[R_EFF, m] = ri * rj / reach
             cols[M_EFF, m] = mi * mj / (mi + mj)
         cols[NX, m] = nx

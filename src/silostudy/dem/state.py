@@ -45,6 +45,8 @@ class Pairs(NamedTuple):
     xi: np.ndarray           # (pairs, 3) m: tangential springs
     force: np.ndarray        # (pairs, 3) N on i, or (0, 3) without contact output
     half: np.ndarray         # (pairs,) m: overlap / 2, -1 when apart (contact output only)
+    row: np.ndarray          # (pairs,) int64: the row i of each pair (so that loops over pairs
+    #                          need not nest a loop over rows)
 
 
 class Run(NamedTuple):
