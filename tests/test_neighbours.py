@@ -48,3 +48,17 @@ def test_a_row_wider_than_the_first_buffer_is_found_whole(rng):
     assert found == brute_force_pairs(pos, radius, 5e-4)
     assert np.diff(row_start).max() > 32
     assert len(found) == len(partner)
+
+
+def test_reordered_is_fancy_indexing_for_every_shape_a_grain_array_has():
+    from silostudy.dem.neighbours import reordered
+    rng = np.random.default_rng(5)
+    n = 50
+    order = rng.permutation(n)[:40]                      # a re-sort that also drops grains
+    arrays = [rng.normal(size=n), rng.normal(size=(n, 3)), rng.normal(size=(n, 2, 3)),
+              np.zeros((n, 0, 3)), np.arange(n, dtype=np.int64),
+              rng.normal(size=(3, n)).T]                 # not C-contiguous
+    for a in arrays:
+        out = reordered(a, order)
+        assert out.dtype == a.dtype and out.flags.c_contiguous
+        np.testing.assert_array_equal(out, a[order])

@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from .contact import Contact
-from .neighbours import build_pairs, carry_history, cell_sort, rows_of
+from .neighbours import build_pairs, carry_history, cell_sort, reordered, rows_of
 from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
 from .state import Grains, Pairs, Run, Work
 from .stepper import advance, compute_forces
@@ -146,7 +146,7 @@ class Engine:
         n_old = self.n
         for name in GRAIN_FIELDS:
             if g[name].shape[0] == n_old:
-                g[name] = np.ascontiguousarray(g[name][full])
+                g[name] = reordered(g[name], full)
         row_start, partner = build_pairs(g["pos"], g["radius"], self.skin, cell_of, cell_start, dims)
         self.pair_xi = carry_history(full, row_start, partner, self.row_start, self.partner,
                                      self.pair_xi)

@@ -140,6 +140,24 @@ def build_pairs(pos, radius, skin, cell_of, cell_start, dims):
 
 
 @kernel(parallel=True)
+def take_rows(src, order, dst):
+    """dst[a] = src[order[a]] for rows of 2-D arrays (the grains' arrays re-sorted at a build;
+    a parallel copy: at N = 4000 it took less than half the time of NumPy's fancy indexing)."""
+    for a in prange(order.shape[0]):
+        s = order[a]
+        for k in range(src.shape[1]):
+            dst[a, k] = src[s, k]
+
+
+def reordered(a: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """a[order] along the first axis, as a new C-contiguous array (any trailing shape)."""
+    out = np.empty((order.shape[0],) + a.shape[1:], dtype=a.dtype)
+    take_rows(np.ascontiguousarray(a).reshape(a.shape[0], -1), order,
+              out.reshape(order.shape[0], -1))
+    return out
+
+
+@kernel(parallel=True)
 def carry_history(order, row_start, partner, old_row_start, old_partner, old_xi):
     """Tangential springs of the new list, taken from the old list where the pair persists.
 
