@@ -42,11 +42,11 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
     work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks, which
-    split the rows by pairs: block_first_row),
-    zero on entry; the pass that sums them per grain leaves them zero again (one pass over them
-    a step instead of two). The walls' sums go to work.wall_acc (one row a grain: the blocks'
-    grains do not overlap), added after the pairs' and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is fused
-    into the same pass.
+    split the rows by pairs: block_first_row), zero on entry; the pass that sums them per grain
+    leaves them zero again (one pass over them a step instead of two). The walls' sums go to
+    work.wall_acc (one row a grain: the blocks' grains do not overlap), added after the pairs'
+    and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is
+    fused into the same pass.
     """
     n = g.pos.shape[0]
     acc = work.acc
