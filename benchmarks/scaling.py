@@ -97,8 +97,8 @@ def plot(ds, path) -> None:
     bx.set_xlabel("grains N")
     bx.set_ylabel("wall time per step (ms)")
     per_contact = ds.attrs.get("cost_exponent_per_contact_settled", float("nan"))
-    bx.set_title(f"cost ~ N^{ds.attrs['cost_exponent_settled']:.2f} (settled beds), "
-                 f"~ contacts^{per_contact:.2f}")
+    per_n = ds.attrs.get("cost_exponent_settled", float("nan"))
+    bx.set_title(f"cost ~ N^{per_n:.2f} (settled beds), ~ contacts^{per_contact:.2f}")
     bx.legend(fontsize=7)
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -144,12 +144,14 @@ def main() -> None:
                     coords={"n": ns, "threads": [1, 2]})
     ds["settled"] = ("n", np.array([n <= a.max_settled for n in sizes]))
     settled = ns <= a.max_settled
-    slope = float(np.polyfit(np.log(ns[settled]), np.log(ds.seconds_per_step.sel(threads=1)
-                                                            .values[settled]), 1)[0])
-    # the same per contact: small beds have more grains at the walls, so fewer grain contacts
-    contacts = ds.contacts_per_grain.sel(threads=1).values * ns
-    slope_contacts = float(np.polyfit(np.log(contacts[settled]), np.log(
-        ds.seconds_per_step.sel(threads=1).values[settled]), 1)[0])
+    slope = slope_contacts = None          # (fitted over the settled beds, when two or more)
+    if settled.sum() >= 2:
+        slope = float(np.polyfit(np.log(ns[settled]), np.log(ds.seconds_per_step.sel(threads=1)
+                                                                .values[settled]), 1)[0])
+        # the same per contact: small beds have more grains at the walls, so fewer contacts
+        contacts = ds.contacts_per_grain.sel(threads=1).values * ns
+        slope_contacts = float(np.polyfit(np.log(contacts[settled]), np.log(
+            ds.seconds_per_step.sel(threads=1).values[settled]), 1)[0])
     big = ns.argsort()[-2:]
     # peak RSS per process after the 1-thread run (the 2-thread engine is built after it)
     rss = ds.peak_rss_mb.sel(threads=1).values
@@ -158,7 +160,7 @@ def main() -> None:
                "cost_exponent_per_contact_settled": slope_contacts, "bytes_per_grain": per_grain,
                "startup_first_s": first, "startup_cached_s": cached,
                "rows": rows}
-    ds.attrs.update({k: v for k, v in summary.items() if k != "rows"})
+    ds.attrs.update({k: v for k, v in summary.items() if k != "rows" and v is not None})
     ds.to_netcdf(out / "bench.nc")
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     plot(ds, out / "bench.png")
