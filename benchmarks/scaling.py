@@ -97,8 +97,11 @@ def plot(ds, path) -> None:
     bx.set_xlabel("grains N")
     bx.set_ylabel("wall time per step (ms)")
     per_contact = ds.attrs.get("cost_exponent_per_contact_settled", float("nan"))
-    per_n = ds.attrs.get("cost_exponent_settled", float("nan"))
-    bx.set_title(f"cost ~ N^{per_n:.2f} (settled beds), ~ contacts^{per_contact:.2f}")
+    if "cost_exponent_settled" in ds.attrs:
+        bx.set_title(f"cost ~ N^{ds.attrs['cost_exponent_settled']:.2f} (settled beds), "
+                     f"~ contacts^{per_contact:.2f}")
+    else:
+        bx.set_title("cost per step (fewer than two settled beds: no fit)")
     bx.legend(fontsize=7)
     fig.savefig(path, dpi=130)
     plt.close(fig)
