@@ -1,13 +1,15 @@
 """Where a step goes: each part of the step timed alone in a compiled loop, one thread.
 
-    python benchmarks/step_parts.py [--particles 4000] [--repeats 200]
+    python benchmarks/step_parts.py [--particles 4000] [--repeats 200] [--law-asm]
 
 The standard benchmark bed (silostudy.bench.bench_study, filled once into a temporary folder,
 or read from --bed); then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
 another process on the core does not count): the grain-grain pass alone (pair_block over all
 rows), the whole force pass (pairs, the sum of the accumulators per grain, walls, gravity), the
 same without walls, the drift, and whole steps (with their list rebuilds). Prints microseconds
-per step and nanoseconds per contact.
+per step and nanoseconds per contact. --law-asm prints instead what the vectorised contact law
+(silostudy.dem.columns.contact_law, alike grains, no energy books) compiles to on this machine:
+its vector instructions, square roots and divisions, counted in Numba's assembly.
 """
 from __future__ import annotations
 
@@ -59,12 +61,35 @@ def best_seconds(call, reps: int, rounds: int = 5) -> float:
     return best
 
 
+def law_asm() -> dict:
+    """Instruction counts of the contact law's loop as compiled here (a fresh compilation)."""
+    import re
+
+    from silostudy.dem import columns
+    from silostudy.dem.contact import Contact
+    from silostudy.dem.jit import FASTMATH
+    law = njit(fastmath=FASTMATH, error_model="numpy")(columns.contact_law.py_func)
+    law(4, Contact.from_moduli(2.7e7, 1e7, -0.03, 0.5), 1e-3, 1e-4, 1e-5, False,
+        np.ones((columns.COLUMNS, columns.BATCH)))
+    asm = law.inspect_asm(law.signatures[0]).splitlines()
+    count = {name: sum(1 for line in asm if re.search(pat, line)) for name, pat in {
+        "ymm instructions": r"%ymm", "vsqrtpd ymm": r"vsqrtpd\s.*%ymm",
+        "vdivpd ymm": r"vdivpd\s.*%ymm", "vfmadd/vfmsub pd": r"vf(n)?m(add|sub)\w*pd"}.items()}
+    count["vector bodies"] = len(re.findall(r"^vector\.body[0-9]*:",
+                                            law.inspect_llvm(law.signatures[0]), flags=re.M))
+    return count
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
     ap.add_argument("--repeats", type=int, default=200)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
+    ap.add_argument("--law-asm", action="store_true", help="count the law's vector instructions")
     a = ap.parse_args()
+    if a.law_asm:
+        print(json.dumps(law_asm()))
+        return
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))
     e = bench_engine(study, bench_bed(study, a.bed))
