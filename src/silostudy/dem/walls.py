@@ -226,7 +226,8 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
     loop over them. A compiled function (not inlined): it writes through the bundle, and runs
     from a prange loop (see dem.stepper)."""
     cols = np.empty((COLUMNS, BATCH))
-    who = np.empty(BATCH, dtype=np.int64)      # grain i * walls + wall w of a contact
+    grain = np.empty(BATCH, dtype=np.int64)    # grain i and wall w of each contact
+    wall = np.empty(BATCH, dtype=np.int64)
     nw = walls.kind.shape[0]
     near = g.wall_near
     pos = g.pos
@@ -284,24 +285,25 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
             cols[XI_Y, m] = wall_xi[i, w, 1]
             cols[XI_Z, m] = wall_xi[i, w, 2]
             cols[ARM_I, m] = arm
-            who[m] = i * nw + w
+            grain[m] = i
+            wall[m] = w
             m += 1
             if m == BATCH:
                 contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
-                _wall_scatter(m, nw, g, cols, who, wacc)
+                _wall_scatter(m, g, cols, grain, wall, wacc)
                 m = 0
     contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
-    _wall_scatter(m, nw, g, cols, who, wacc)
+    _wall_scatter(m, g, cols, grain, wall, wacc)
 
 
 @kernel(inline="always")
-def _wall_scatter(m, nw, g, cols, who, wacc):
+def _wall_scatter(m, g, cols, grain, wall, wacc):
     """The m wall contacts of the columns onto their grains' sums and springs, in order."""
     wall_xi = g.wall_xi
     wall_force = g.wall_force
     for q in range(m):
-        i = who[q] // nw
-        w = who[q] - i * nw
+        i = grain[q]
+        w = wall[q]
         gx = cols[FX, q]
         gy = cols[FY, q]
         gz = cols[FZ, q]
