@@ -5,11 +5,13 @@
 The standard benchmark bed (silostudy.bench.bench_study, filled once into a temporary folder,
 or read from --bed); then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
 another process on the core does not count): the grain-grain pass alone (pair_block over all
-rows), the whole force pass (pairs, the sum of the accumulators per grain, walls, gravity), the
-same without walls, the drift, and whole steps (with their list rebuilds). Prints microseconds
-per step and nanoseconds per contact. --law-asm prints instead what the vectorised contact law
-(silostudy.dem.columns.contact_law, alike grains, no energy books) compiles to on this machine:
-its vector instructions, square roots and divisions, counted in Numba's assembly.
+rows), the grain-wall pass alone (wall_block over all rows), the whole force pass (pairs, the sum
+of the accumulators per grain, walls, gravity), the same without walls, the drift, and whole
+steps (with their list rebuilds). Prints microseconds per step and nanoseconds per contact, and
+the cost of a pair of the list and of a grain-wall candidate (the ratio that
+silostudy.dem.stepper.WALL_WEIGHT rounds). --law-asm prints instead what the vectorised contact
+law (silostudy.dem.columns.contact_law, alike grains, no energy books) compiles to on this
+machine: its vector instructions, square roots and divisions, counted in Numba's assembly.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from silostudy.bench import bench_bed, bench_engine, bench_study
 from silostudy.dem.integrate import drift
 from silostudy.dem.pairs import pair_block
 from silostudy.dem.stepper import compute_forces
+from silostudy.dem.walls import wall_block
 from silostudy.silo.config import study_from_dict
 
 
@@ -32,6 +35,13 @@ from silostudy.silo.config import study_from_dict
 def pairs_loop(reps, g, p, c, run, acc):
     for _ in range(reps):
         pair_block(0, g.pos.shape[0], g, p, c, run, acc)
+
+
+@njit
+def walls_loop(reps, g, walls, c, run, wacc):
+    for _ in range(reps):
+        wall_block(0, g.pos.shape[0], g, walls, c, run, wacc)
+        wacc[:] = 0.0
 
 
 @njit
@@ -103,6 +113,7 @@ def main() -> None:
     vel, omega = g.vel.copy(), g.omega.copy()
     parts = {
         "grain-grain pass": lambda r: pairs_loop(r, g, p, c, run, acc),
+        "grain-wall pass": lambda r: walls_loop(r, g, e.w, c, run, np.zeros_like(work.wall_acc)),
         "force pass": lambda r: forces_loop(r, g, p, e.w, c, run, work),
         "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, e.w, c, run, work),
         "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque,
@@ -122,6 +133,12 @@ def main() -> None:
         if isinstance(v, float) and k not in ("contacts", "contacts_per_grain",
                                               "pairs_per_grain"):
             print(f"{k:32s} {v:8.1f} us a step  {v / contacts * 1e3:6.1f} ns a contact")
+    # what one unit of each kind of work costs (stepper.WALL_WEIGHT is their ratio)
+    candidates = int(np.bitwise_count(g.wall_near).sum())
+    out["ns a list pair"] = out["grain-grain pass"] * 1e3 / len(e.partner)
+    out["ns a wall candidate"] = out["grain-wall pass"] * 1e3 / max(candidates, 1)
+    print(f"a list pair {out['ns a list pair']:.1f} ns ({len(e.partner)}), a wall candidate "
+          f"{out['ns a wall candidate']:.1f} ns ({candidates})")
     print(json.dumps(out))
 
 

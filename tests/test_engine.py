@@ -137,7 +137,10 @@ def test_monodisperse_constants_agree_with_the_general_pair_path(rng):
 def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatch):
     """Grains falling into a silo with a rotating bottom and an open orifice: the run that checks
     only the walls each grain was near at the last list build (walls_near) is bit-identical to
-    one that checks every wall for every grain at every step."""
+    one that checks every wall for every grain at every step. One thread: with more, the
+    threads' blocks are split by work (stepper.row_costs), which counts the walls each grain is
+    near, so the blocks and the order of the sums would differ (round-off, by design)."""
+    import numba
     from silostudy.dem.engine import Engine
     from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
 
@@ -145,9 +148,14 @@ def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatc
     vel = rng.normal(scale=0.3, size=pos.shape)
 
     def run():
-        e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.02, 0.012, 2 * math.pi), dt=1e-5,
-                   gravity=(0, 0, -9.81), vel=vel, sink_z=-0.01)
-        e.run(20000)
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.02, 0.012, 2 * math.pi),
+                       dt=1e-5, gravity=(0, 0, -9.81), vel=vel, sink_z=-0.01)
+            e.run(20000)
+        finally:
+            numba.set_num_threads(threads)
         return e
 
     fast = run()
@@ -190,19 +198,29 @@ def test_every_array_the_parallel_kernels_write_lands(threads):
         numba.set_num_threads(1)
 
 
-def test_blocks_split_the_rows_by_pairs():
-    """The threads' blocks of rows (stepper.block_first_row): whole rows, in order, covering
-    all rows, each holding its share of the pairs to within one row."""
-    from silostudy.dem.stepper import block_first_row
+def test_blocks_split_the_rows_by_work():
+    """The threads' blocks of rows (stepper.block_first_row over stepper.row_costs): whole rows,
+    in order, covering all rows, each holding its share of the work (pairs, and WALL_WEIGHT
+    for each grain-wall candidate) to within one row's; walls crowded into the first rows (the
+    bottom of a bed) move the first block's end down."""
+    from silostudy.dem.stepper import WALL_WEIGHT, block_first_row, row_costs
     rng = np.random.default_rng(3)
     lengths = np.concatenate([rng.integers(0, 12, 300), np.zeros(40, dtype=np.int64)])
     row_start = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    n, pairs = len(lengths), int(row_start[-1])
-    for blocks in (1, 2, 3, 7):
-        first = [block_first_row(b, blocks, row_start) for b in range(blocks + 1)]
-        assert first[0] == 0 and first[-1] == n and all(np.diff(first) >= 0)
-        held = np.diff(row_start[first])
-        assert np.all(np.abs(held - pairs / blocks) <= lengths.max()), (blocks, held)
+    n = len(lengths)
+    no_walls = np.zeros(n, dtype=np.int64)
+    bottom = np.where(np.arange(n) < 60, 0b101, 0).astype(np.int64)    # two walls each
+    for wall_near in (no_walls, bottom, rng.integers(0, 8, n)):
+        cost = row_costs(row_start, wall_near)
+        work = lengths + WALL_WEIGHT * np.array([bin(w).count("1") for w in wall_near])
+        np.testing.assert_array_equal(np.diff(cost), work)
+        for blocks in (1, 2, 3, 7):
+            first = [block_first_row(b, blocks, cost) for b in range(blocks + 1)]
+            assert first[0] == 0 and first[-1] == n and all(np.diff(first) >= 0)
+            held = np.diff(cost[first])
+            assert np.all(np.abs(held - cost[-1] / blocks) <= work.max()), (blocks, held)
+    halves = [block_first_row(1, 2, row_costs(row_start, w)) for w in (no_walls, bottom)]
+    assert halves[1] < halves[0]
 
 
 def test_two_threads_repeat_bit_for_bit_and_agree_with_one_to_round_off(rng):

@@ -49,7 +49,7 @@ def scene(rng, n=400, wide_row=0):
                np.zeros((n, 0, 3)), np.zeros((0, 0, 3)), np.zeros(n, dtype=np.int64))
     xi = rng.normal(scale=1e-6, size=(len(partner), 3))
     p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)),
-              rows_of(row_start))
+              rows_of(row_start), row_start)
     return g, p
 
 

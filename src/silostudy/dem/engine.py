@@ -17,7 +17,7 @@ from .contact import Contact
 from .neighbours import build_pairs, carry_history, cell_sort, reordered, rows_of
 from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
 from .state import Grains, Pairs, Run, Work
-from .stepper import advance, compute_forces
+from .stepper import advance, compute_forces, row_costs
 from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
                     wall_max_overlap, walls_near)
 
@@ -181,7 +181,7 @@ class Engine:
                         g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
                         g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
         pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
-                      self.pair_row)
+                      self.pair_row, row_costs(self.row_start, self.wall_near))
         blocks = numba.get_num_threads()
         work = self.__dict__.get("_work")
         if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:

@@ -47,6 +47,9 @@ class Pairs(NamedTuple):
     half: np.ndarray         # (pairs,) m: overlap / 2, -1 when apart (contact output only)
     row: np.ndarray          # (pairs,) int64: the row i of each pair (so that loops over pairs
     #                          need not nest a loop over rows)
+    cost_start: np.ndarray   # (n + 1,) int64: the work of rows 0..i-1 in pairs (a grain-wall
+    #                          candidate counted as stepper.WALL_WEIGHT pairs): the threads'
+    #                          blocks split it evenly
 
 
 class Run(NamedTuple):

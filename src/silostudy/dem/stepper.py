@@ -24,17 +24,30 @@ from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
                     wall_block)
 
 
+#: the cost of a grain-wall candidate (a set bit of Grains.wall_near) in grain-grain pairs of the
+#: list: ~56 ns against ~27 (settled bed of 4000 grains, one thread: python
+#: benchmarks/step_parts.py, "a wall candidate" and "a list pair")
+WALL_WEIGHT = 2
+
+
+def row_costs(row_start: np.ndarray, wall_near: np.ndarray) -> np.ndarray:
+    """Pairs.cost_start: the work of rows 0..i-1 (pairs, plus WALL_WEIGHT per grain-wall
+    candidate), (n + 1,) int64."""
+    walls = np.concatenate(([0], np.cumsum(np.bitwise_count(wall_near), dtype=np.int64)))
+    return row_start + WALL_WEIGHT * walls
+
+
 @kernel(inline="always")
-def block_first_row(b, blocks, row_start):
+def block_first_row(b, blocks, cost_start):
     """First row of block b of `blocks` (n for b = blocks): blocks of whole rows with about
-    equal numbers of pairs, so that threads get equal work (rows near the free surface or a wall
-    have fewer partners than rows deep in the bed)."""
-    n = row_start.shape[0] - 1
+    equal work (Pairs.cost_start), so that threads finish together (rows near the free surface
+    have fewer partners than rows deep in the bed; the bottom's rows have walls to touch)."""
+    n = cost_start.shape[0] - 1
     if b == 0:
         return 0
     if b >= blocks:
         return n
-    return min(n, np.searchsorted(row_start, b * row_start[n] // blocks))
+    return min(n, np.searchsorted(cost_start, b * cost_start[n] // blocks))
 
 
 @kernel(parallel=True)
@@ -42,7 +55,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
 
     work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks, which
-    split the rows by pairs: block_first_row), zero on entry; the pass that sums them per grain
+    split the rows by work: block_first_row), zero on entry; the pass that sums them per grain
     leaves them zero again (one pass over them a step instead of two). The walls' sums go to
     work.wall_acc (one row a grain: the blocks' grains do not overlap), added after the pairs'
     and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is
@@ -64,8 +77,8 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     gz = run.gz
     blocks = acc.shape[0]
     for b in prange(blocks):
-        lo = block_first_row(b, blocks, p.row_start)
-        hi = block_first_row(b + 1, blocks, p.row_start)
+        lo = block_first_row(b, blocks, p.cost_start)
+        hi = block_first_row(b + 1, blocks, p.cost_start)
         pair_block(lo, hi, g, p, c, run, acc[b])
         wall_block(lo, hi, g, walls, c, run, wall_acc)
     for i in prange(n):
