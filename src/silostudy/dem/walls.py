@@ -234,6 +234,7 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
     vpred = g.vpred
     wpred = g.wpred
     wall_xi = g.wall_xi
+    wall_force = g.wall_force
     m = 0
     for i in range(lo, hi):
         bits = near[i]
@@ -251,9 +252,21 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
             ddy = y - cy
             ddz = z - cz
             dist2 = ddx * ddx + ddy * ddy + ddz * ddz
-            if not valid or dist2 >= r * r or dist2 == 0.0:
-                _release(i, w, wall_xi, g.wall_force)
-                continue
+            # every candidate is gathered, only one that touches is kept (no branch on it:
+            # whether a candidate touches is hard to predict); its spring is taken from the
+            # grain and zeroed there (one that parted keeps the zero: the scatter writes back
+            # the others'). A NaN touches: the watchdog sees it.
+            touch = valid and not dist2 >= r * r and dist2 != 0.0
+            cols[XI_X, m] = wall_xi[i, w, 0]
+            cols[XI_Y, m] = wall_xi[i, w, 1]
+            cols[XI_Z, m] = wall_xi[i, w, 2]
+            wall_xi[i, w, 0] = 0.0
+            wall_xi[i, w, 1] = 0.0
+            wall_xi[i, w, 2] = 0.0
+            if wall_force.shape[0] > 0:
+                wall_force[i, w, 0] = 0.0
+                wall_force[i, w, 1] = 0.0
+                wall_force[i, w, 2] = 0.0
             dist = math.sqrt(dist2)
             nx = ddx / dist
             ny = ddy / dist
@@ -281,13 +294,10 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
             cols[VX, m] = vx
             cols[VY, m] = vy
             cols[VZ, m] = vz
-            cols[XI_X, m] = wall_xi[i, w, 0]
-            cols[XI_Y, m] = wall_xi[i, w, 1]
-            cols[XI_Z, m] = wall_xi[i, w, 2]
             cols[ARM_I, m] = arm
             grain[m] = i
             wall[m] = w
-            m += 1
+            m += 1 if touch else 0
             if m == BATCH:
                 contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
                 _wall_scatter(m, g, cols, grain, wall, wacc)
