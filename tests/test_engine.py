@@ -117,8 +117,9 @@ def test_energy_books_off_leaves_the_motion_unchanged_bit_for_bit(rng):
 
 
 def test_monodisperse_constants_agree_with_the_general_pair_path(rng):
-    """The reduced radius and mass of a monodisperse packing, taken as constants, give the same
-    motion as computing them per pair (to round-off over 3000 steps of a squeezed packing)."""
+    """The reduced radius and mass of a monodisperse packing, taken as constants (Run.mono_*),
+    give the same motion as computing them per pair, bit for bit over 3000 steps of a squeezed
+    packing (the same operations on the same values)."""
     pos = lattice_packing(200, [[-0.02] * 3, [0.02] * 3], RADIUS, seed=6, gap=0.0) * 0.97
     vel = rng.normal(scale=0.3, size=pos.shape)
     runs = []
@@ -127,11 +128,13 @@ def test_monodisperse_constants_agree_with_the_general_pair_path(rng):
                    gravity=(0, 0, -9.81), vel=vel)
         assert e.mono_r_eff == pytest.approx(0.5 * RADIUS, rel=1e-15)
         if not mono:
-            e.mono_r_eff = e.mono_m_eff = 0.0
+            e.consts = e.consts._replace(mono_r_eff=0.0, mono_m_eff=0.0)
         e.run(3000)
         runs.append(e)
-    scale = np.abs(runs[0].pos).max()
-    assert np.abs(runs[0].pos - runs[1].pos).max() < 1e-9 * scale
+    assert np.abs(runs[0].by_id("pos") - pos).max() > 1e-5           # they moved
+    np.testing.assert_array_equal(runs[0].pos, runs[1].pos)
+    np.testing.assert_array_equal(runs[0].omega, runs[1].omega)
+    np.testing.assert_array_equal(runs[0].pair_xi, runs[1].pair_xi)
 
 
 def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatch):

@@ -19,11 +19,12 @@ from silostudy.dem.state import Grains, Pairs, Run
 RADIUS = 2.9e-3
 
 
-def scene(rng, n=400, wide_row=0):
+def scene(rng, n=400, wide_row=0, alike=False):
     """Grains in a box squeezed so that about half of the listed pairs touch, a random list of
     pairs within reach (CSR, j > i), random velocities, spin and springs. With wide_row > 0,
-    grain 0 gets that many partners (more than a batch holds)."""
-    radius = RADIUS * rng.uniform(0.8, 1.2, n)
+    grain 0 gets that many partners (more than a batch holds); with `alike`, all grains have
+    radius RADIUS (otherwise 0.8-1.2 of it)."""
+    radius = RADIUS * (np.ones(n) if alike else rng.uniform(0.8, 1.2, n))
     pos = rng.uniform(0.0, 0.03, (n, 3))
     rows = []
     for i in range(n):
@@ -89,11 +90,15 @@ def row_by_row(g, p, c, run):
     return acc, xi, force, half, dissipated
 
 
-@pytest.mark.parametrize("wide_row", [0, pairs.BATCH + 50])
-def test_batched_pass_matches_a_row_by_row_loop(rng, wide_row):
-    g, p = scene(rng, wide_row=wide_row)
+@pytest.mark.parametrize("wide_row, alike", [(0, False), (pairs.BATCH + 50, False), (0, True)])
+def test_batched_pass_matches_a_row_by_row_loop(rng, wide_row, alike):
+    """The batched pass against a row-by-row loop with the scalar law; for alike grains with
+    the reduced radius and mass as Run's constants (the reference computes them per pair)."""
+    g, p = scene(rng, wide_row=wide_row, alike=alike)
     c = contact(material(e=0.5, mu=0.3))
-    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 0.0, 0.0, True, True)
+    r0, m0 = (RADIUS, g.mass[0]) if alike else (0.0, 0.0)
+    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, r0 * r0 / (r0 + r0) if alike else 0.0,
+              m0 * m0 / (m0 + m0) if alike else 0.0, True, True)
     touching = row_by_row(g, p, c, run)[3] > 0
     assert 0.2 < touching.mean() < 0.8               # both kinds of pair are there
     if wide_row:
