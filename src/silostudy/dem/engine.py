@@ -207,6 +207,9 @@ class Engine:
             remaining -= done
             start_mid = bool(need)
             if need:
+                # let each old array go as soon as the rebuild has replaced it (peak memory: the
+                # bundles would keep every old grain and pair array alive through the rebuild)
+                del grains, pairs, work
                 self._rebuild()
                 grains, pairs, work = self.bundles()
 
