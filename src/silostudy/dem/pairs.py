@@ -27,7 +27,10 @@ run-time alias checks between them grow past its limit and the loop stays scalar
 with constant column offsets vectorises but ran ~4 ns slower), a law rewritten without
 branches (1.6 ns faster here, slower for the walls, and not bit-identical), and a first pass
 that only tests and compacts the touching pairs before gathering them (~28% slower in a scratch
-harness, session 8; not a repo command, so only its direction is worth quoting).
+harness, session 8; not a repo command, so only its direction is worth quoting). Nor, for alike
+grains, the radius as a constant instead of a load a pair (1.003 +- 0.011 by paired.py; a first
+form of it, the loop's body as an inlined helper taking the bundles, ran at 0.55x: keep the
+arrays of a hot loop unpacked before it).
 """
 from __future__ import annotations
 
