@@ -177,11 +177,10 @@ def surface_velocity(walls, w, cx, cy, cz):
 
 @kernel(inline="always")
 def _release(i, w, wall_xi, wall_force):
-    """No contact of grain i with wall w: clear its spring (and stored force) if set."""
-    if wall_xi[i, w, 0] != 0.0 or wall_xi[i, w, 1] != 0.0 or wall_xi[i, w, 2] != 0.0:
-        wall_xi[i, w, 0] = 0.0
-        wall_xi[i, w, 1] = 0.0
-        wall_xi[i, w, 2] = 0.0
+    """No contact of grain i with wall w (yet): its spring (and stored force) set to zero."""
+    wall_xi[i, w, 0] = 0.0
+    wall_xi[i, w, 1] = 0.0
+    wall_xi[i, w, 2] = 0.0
     if wall_force.shape[0] > 0:
         wall_force[i, w, 0] = 0.0
         wall_force[i, w, 1] = 0.0
@@ -260,13 +259,7 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
             cols[XI_X, m] = wall_xi[i, w, 0]
             cols[XI_Y, m] = wall_xi[i, w, 1]
             cols[XI_Z, m] = wall_xi[i, w, 2]
-            wall_xi[i, w, 0] = 0.0
-            wall_xi[i, w, 1] = 0.0
-            wall_xi[i, w, 2] = 0.0
-            if wall_force.shape[0] > 0:
-                wall_force[i, w, 0] = 0.0
-                wall_force[i, w, 1] = 0.0
-                wall_force[i, w, 2] = 0.0
+            _release(i, w, wall_xi, wall_force)
             dist = math.sqrt(dist2)
             nx = ddx / dist
             ny = ddy / dist
