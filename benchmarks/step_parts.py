@@ -1,6 +1,6 @@
 """Where a step goes: each part of the step timed alone in a compiled loop, one thread.
 
-    python benchmarks/step_parts.py [--particles 4000] [--repeats 200] [--law-asm]
+    python benchmarks/step_parts.py [--particles 4000] [--repeats 200] [--law-asm] [--blocks]
 
 The standard benchmark bed (silostudy.bench.bench_study, filled once into a temporary folder,
 or read from --bed); then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
@@ -12,6 +12,8 @@ the cost of a pair of the list and of a grain-wall candidate (the ratio that
 silostudy.dem.stepper.WALL_WEIGHT rounds). --law-asm prints instead what the vectorised contact
 law (silostudy.dem.columns.contact_law, alike grains, no energy books) compiles to on this
 machine: its vector instructions, square roots and divisions, counted in Numba's assembly.
+--blocks times instead each of two threads' blocks of rows alone (their grain-grain and
+grain-wall passes, one thread), the rows split by pairs alone and by work (stepper.row_costs).
 """
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ from numba import njit, prange
 from silostudy.bench import bench_bed, bench_engine, bench_study
 from silostudy.dem.integrate import drift
 from silostudy.dem.pairs import pair_block
-from silostudy.dem.stepper import compute_forces
+from silostudy.dem.stepper import block_first_row, compute_forces
 from silostudy.dem.walls import wall_block
 from silostudy.silo.config import study_from_dict
 
@@ -42,6 +44,34 @@ def walls_loop(reps, g, walls, c, run, wacc):
     for _ in range(reps):
         wall_block(0, g.pos.shape[0], g, walls, c, run, wacc)
         wacc[:] = 0.0
+
+
+@njit
+def block_loop(reps, lo, hi, g, p, walls, c, run, acc, wacc):
+    for _ in range(reps):
+        pair_block(lo, hi, g, p, c, run, acc)
+        wall_block(lo, hi, g, walls, c, run, wacc)
+        wacc[:] = 0.0
+
+
+@njit
+def first_row(b, blocks, cost_start):
+    return block_first_row(b, blocks, cost_start)
+
+
+def two_blocks(e, reps: int) -> dict:
+    """Each of two threads' blocks (grain-grain and grain-wall passes) timed alone, one thread,
+    the rows split by pairs alone and by work (stepper.row_costs): the larger sets the pace."""
+    g, p, work = e.bundles()
+    acc, wacc = np.zeros((e.n, 6)), np.zeros_like(work.wall_acc)
+    out = {}
+    for name, split in (("by pairs", p.row_start), ("by work", p.cost_start)):
+        bounds = [first_row(b, 2, split) for b in range(3)]
+        out[name] = [best_seconds(lambda r, lo=lo, hi=hi: block_loop(
+            r, lo, hi, g, p, e.w, e.contact, e.consts, acc, wacc), reps) * 1e6
+            for lo, hi in zip(bounds[:-1], bounds[1:])]
+        out[name + ": first row of block 1"] = int(bounds[1])
+    return out
 
 
 @njit
@@ -96,6 +126,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=200)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
     ap.add_argument("--law-asm", action="store_true", help="count the law's vector instructions")
+    ap.add_argument("--blocks", action="store_true",
+                    help="time two threads' blocks alone, split by pairs and by work")
     a = ap.parse_args()
     if a.law_asm:
         print(json.dumps(law_asm()))
@@ -104,6 +136,11 @@ def main() -> None:
     study = study_from_dict(bench_study(a.particles))
     e = bench_engine(study, bench_bed(study, a.bed))
     e.run(300)
+    if a.blocks:
+        for k, v in two_blocks(e, a.repeats).items():
+            print(f"{k:32s} " + (" / ".join(f"{t:.1f} us" for t in v) if isinstance(v, list)
+                                 else str(v)))
+        return
     g, p, work = e.bundles()
     c, run = e.contact, e.consts
     contacts = 0.5 * e.contacts_per_grain() * e.n
