@@ -54,11 +54,6 @@ def block_loop(reps, lo, hi, g, p, walls, c, run, acc, wacc):
         wacc[:] = 0.0
 
 
-@njit
-def first_row(b, blocks, cost_start):
-    return block_first_row(b, blocks, cost_start)
-
-
 def two_blocks(e, reps: int) -> dict:
     """Each of two threads' blocks (grain-grain and grain-wall passes) timed alone, one thread,
     the rows split by pairs alone and by work (stepper.row_costs): the larger sets the pace."""
@@ -66,7 +61,7 @@ def two_blocks(e, reps: int) -> dict:
     acc, wacc = np.zeros((e.n, 6)), np.zeros_like(work.wall_acc)
     out = {}
     for name, split in (("by pairs", p.row_start), ("by work", p.cost_start)):
-        bounds = [first_row(b, 2, split) for b in range(3)]
+        bounds = [block_first_row(b, 2, split) for b in range(3)]
         out[name] = [best_seconds(lambda r, lo=lo, hi=hi: block_loop(
             r, lo, hi, g, p, e.w, e.contact, e.consts, acc, wacc), reps) * 1e6
             for lo, hi in zip(bounds[:-1], bounds[1:])]
