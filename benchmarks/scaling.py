@@ -72,7 +72,8 @@ def startup(cache_dir: str) -> float:
 
 
 def plot(ds, path) -> None:
-    """Throughput and cost per step versus N; unsettled beds as separate open symbols."""
+    """Throughput and cost per step versus N; unsettled beds as separate open symbols (a kind of
+    bed the run has none of gets no legend entry)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -82,17 +83,19 @@ def plot(ds, path) -> None:
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
     for k, t in enumerate((1, 2)):
         rate = ds.particle_steps_per_s.sel(threads=t).values / 1e6
-        ax.plot(ns[settled], rate[settled], "o-", color=f"C{k}", label=f"{t} thread(s), settled bed")
+        ax.plot(ns[settled], rate[settled], "o-", color=f"C{k}",
+                label=f"{t} thread(s), settled bed" if settled.any() else None)
         ax.plot(ns[~settled], rate[~settled], "o", mfc="w", color=f"C{k}",
-                label=f"{t} thread(s), unsettled lattice (few contacts)")
+                label=f"{t} thread(s), unsettled lattice (few contacts)"
+                if (~settled).any() else None)
     ax.set_xscale("log")
     ax.set_xlabel("grains N")
     ax.set_ylabel("throughput (million particle-steps / s)")
     ax.set_title("standard benchmark bed, silo radius ~ N^(1/3)")
     ax.legend(fontsize=7)
     cost = ds.seconds_per_step.sel(threads=1).values * 1e3
-    bx.loglog(ns[settled], cost[settled], "o-", label="1 thread, settled bed")
-    bx.loglog(ns[~settled], cost[~settled], "o", mfc="w", color="C0", label="unsettled lattice")
+    bx.loglog(ns[settled], cost[settled], "o-", label="1 thread, settled bed" if settled.any() else None)
+    bx.loglog(ns[~settled], cost[~settled], "o", mfc="w", color="C0", label="unsettled lattice" if (~settled).any() else None)
     bx.loglog(ns, cost[0] * ns / ns[0], "k--", lw=0.8, label="linear in N")
     bx.set_xlabel("grains N")
     bx.set_ylabel("wall time per step (ms)")
