@@ -77,12 +77,13 @@ def forces_loop(reps, g, p, walls, c, run, work):
 
 @njit(parallel=True)
 def drift_loop(reps, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia,
-               pos_build):
+               pos_build, pos_split, check):
     moved = 0
     for _ in range(reps):
         for i in prange(pos.shape[0]):     # dt = 0: the same work, the grains stay put
-            moved += drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                           inv_inertia, pos_build, 1.0)
+            a, b = drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                         inv_inertia, pos_build, 1.0, pos_split, 1.0, check)
+            moved += a + b
     return moved
 
 
@@ -141,7 +142,7 @@ def main() -> None:
     contacts = 0.5 * e.contacts_per_grain() * e.n
     acc = np.zeros((e.n, 6))
     g_no_walls = g._replace(wall_near=np.zeros_like(g.wall_near))
-    pos_build = work.pos_build.copy()
+    pos_build, pos_split = work.pos_build.copy(), work.pos_split.copy()
     vel, omega = g.vel.copy(), g.omega.copy()
     parts = {
         "grain-grain pass": lambda r: pairs_loop(r, g, p, c, run, acc),
@@ -149,28 +150,39 @@ def main() -> None:
         "force pass": lambda r: forces_loop(r, g, p, e.w, c, run, work),
         "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, e.w, c, run, work),
         "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque,
-                                      g.inv_mass, g.inv_inertia, pos_build),
+                                      g.inv_mass, g.inv_inertia, pos_build, pos_split, False),
+        "drift checking the build": lambda r: drift_loop(
+            r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque, g.inv_mass,
+            g.inv_inertia, pos_build, pos_split, True),
     }
     out = {"particles": e.n, "contacts": contacts,
            "contacts_per_grain": e.contacts_per_grain(),
-           "pairs_per_grain": len(e.partner) / e.n}
+           "pairs_per_grain": len(e.partner) / e.n,
+           "near_pairs_per_grain": int(p.near_start[-1]) / e.n}
     for name, call in parts.items():
         out[name] = best_seconds(call, a.repeats) * 1e6
     steps = 5 * a.repeats
     rebuild0, t_cpu = e.rebuild_seconds, time.thread_time()
+    counts0 = e.rebuilds, e.splits
     e.run(steps)
     out["step"] = (time.thread_time() - t_cpu) / steps * 1e6
     out["rebuilds per step (wall clock)"] = (e.rebuild_seconds - rebuild0) / steps * 1e6
+    out["steps a rebuild"] = steps / max(e.rebuilds - counts0[0], 1)
+    out["steps a split"] = steps / max(e.splits - counts0[1], 1)
     for k, v in out.items():
-        if isinstance(v, float) and k not in ("contacts", "contacts_per_grain",
-                                              "pairs_per_grain"):
+        if isinstance(v, float) and k not in ("contacts", "contacts_per_grain", "pairs_per_grain",
+                                              "near_pairs_per_grain", "steps a rebuild",
+                                              "steps a split"):
             print(f"{k:32s} {v:8.1f} us a step  {v / contacts * 1e3:6.1f} ns a contact")
     # what one unit of each kind of work costs (stepper.WALL_WEIGHT is their ratio)
     candidates = int(np.bitwise_count(g.wall_near).sum())
-    out["ns a list pair"] = out["grain-grain pass"] * 1e3 / len(e.partner)
+    near = int(p.near_start[-1])
+    out["ns a near pair"] = out["grain-grain pass"] * 1e3 / near
     out["ns a wall candidate"] = out["grain-wall pass"] * 1e3 / max(candidates, 1)
-    print(f"a list pair {out['ns a list pair']:.1f} ns ({len(e.partner)}), a wall candidate "
-          f"{out['ns a wall candidate']:.1f} ns ({candidates})")
+    print(f"a near pair {out['ns a near pair']:.1f} ns ({near} of the list's "
+          f"{len(e.partner)}), a wall candidate {out['ns a wall candidate']:.1f} ns "
+          f"({candidates}); a rebuild every {out['steps a rebuild']:.0f} steps, a split into "
+          f"near pairs every {out['steps a split']:.0f}")
     print(json.dumps(out))
 
 

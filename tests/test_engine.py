@@ -177,6 +177,39 @@ def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatc
     np.testing.assert_array_equal(fast.wall_xi, slow.wall_xi)
 
 
+def test_visiting_only_the_near_pairs_changes_nothing(rng, monkeypatch):
+    """Grains falling into a silo with a rotating bottom and an open orifice: the run whose force
+    pass visits only the pairs near at the last split (pairs.split_near, a shell of
+    engine.NEAR_FRACTION of the skin), checking the build's half skin only when a grain may have
+    come that far, is bit-identical to one that visits every pair of the list and checks at
+    every step (a shell of twice the skin: every pair is near, and no grain leaves the shell
+    before the list is rebuilt). The same rebuilds at the same steps, the same springs."""
+    import silostudy.dem.engine as engine_module
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+
+    pos = lattice_in_cylinder(300, RADIUS, 0.02, 0.12, 1)
+    vel = rng.normal(scale=0.3, size=pos.shape)
+
+    def run(fraction):
+        monkeypatch.setattr(engine_module, "NEAR_FRACTION", fraction)
+        e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.02, 0.012, 2 * math.pi),
+                   dt=1e-5, gravity=(0, 0, -9.81), vel=vel, sink_z=-0.01)
+        near = []
+        for _ in range(40):
+            e.run(500)
+            near.append(e.near_start[-1] / max(len(e.partner), 1))
+        return e, np.array(near)
+
+    fast, near = run(engine_module.NEAR_FRACTION)
+    slow, every = run(2.0)
+    assert np.all(every == 1.0) and slow.splits == slow.rebuilds     # the reference: all pairs
+    assert near.mean() < 0.9 and fast.splits > 2 * fast.rebuilds      # the split does skip work
+    assert fast.n < 300 and fast.n == slow.n and fast.rebuilds == slow.rebuilds
+    np.testing.assert_array_equal(fast.pos, slow.pos)
+    np.testing.assert_array_equal(fast.omega, slow.omega)
+    np.testing.assert_array_equal(fast.pair_xi, slow.pair_xi)
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_every_array_the_parallel_kernels_write_lands(threads):
     """Forces, torques, springs (pair and wall), dissipation and the fused kick are written from

@@ -50,7 +50,8 @@ def scene(rng, n=400, wide_row=0, alike=False):
                np.zeros((n, 0, 3)), np.zeros((0, 0, 3)), np.zeros(n, dtype=np.int64))
     xi = rng.normal(scale=1e-6, size=(len(partner), 3))
     p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)),
-              rows_of(row_start), row_start)
+              row_start, np.arange(len(partner)),
+              rows_of(row_start), partner.copy(), row_start.copy())
     return g, p
 
 
@@ -97,7 +98,7 @@ def test_batched_pass_matches_a_row_by_row_loop(rng, wide_row, alike):
     g, p = scene(rng, wide_row=wide_row, alike=alike)
     c = contact(material(e=0.5, mu=0.3))
     r0, m0 = (RADIUS, g.mass[0]) if alike else (0.0, 0.0)
-    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, r0 * r0 / (r0 + r0) if alike else 0.0,
+    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 1.0, 1.0, r0 * r0 / (r0 + r0) if alike else 0.0,
               m0 * m0 / (m0 + m0) if alike else 0.0, True, True)
     touching = row_by_row(g, p, c, run)[3] > 0
     assert 0.2 < touching.mean() < 0.8               # both kinds of pair are there
@@ -122,7 +123,7 @@ def test_contact_output_and_energy_books_leave_the_forces_unchanged_bit_for_bit(
     xi0 = p.xi.copy()
     results = []
     for flags in ((True, True), (False, False)):
-        run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 0.0, 0.0, *flags)
+        run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 1.0, 1.0, 0.0, 0.0, *flags)
         p.xi[:] = xi0
         acc = np.zeros((len(g.radius), 6))
         pairs.pair_block(0, len(g.radius), g, p, c, run, acc)
@@ -142,3 +143,52 @@ def test_the_contact_law_loop_vectorises():
     ir = law.inspect_llvm(law.signatures[0])
     bodies = re.findall(r"^vector\.body[0-9]*:", ir, flags=re.M)
     assert len(bodies) == 2 and "x double>" in ir, bodies
+
+
+def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
+    """pairs.split_near on a squeezed scene: the near pairs are those with gap < the shell, in
+    list order, with their rows and partners; every other pair's spring is zeroed and its
+    overlap marked apart, the near ones' kept; the force pass over the near pairs then gives
+    what a row-by-row loop over the whole list gives. It also says when the drift must check
+    the build (a grain within half the shell of half the skin) and counts the grains already
+    beyond half the skin."""
+    from silostudy.dem.state import Work
+    g, p = scene(rng)
+    c = contact(material(e=0.5, mu=0.3))
+    shell, half_skin = 0.05 * RADIUS, 0.1 * RADIUS
+    run = Run(1e-5, 0.0, 0.0, -9.81, half_skin ** 2, shell, (0.5 * shell) ** 2, 0.0, 0.0,
+              True, True)
+    p.half[:] = 0.25
+    xi0, half0 = p.xi.copy(), p.half.copy()
+    rows = rows_of(p.row_start)
+    gap = (np.linalg.norm(g.pos[rows] - g.pos[p.partner], axis=1)
+           - g.radius[rows] - g.radius[p.partner])
+    near = gap < shell
+    assert 0.3 < near.mean() < 0.9 and (gap[near] > 0).any()      # near pairs apart, too
+    n = len(g.radius)
+    for moved, beyond, check in ((0.0, 0, 0), (0.7 * half_skin, 0, 0), (0.8 * half_skin, 0, 1),
+                                 (1.1 * half_skin, 1, 1)):
+        p.xi[:], p.half[:] = xi0, half0
+        pos_build = g.pos.copy()
+        pos_build[7, 2] -= moved
+        work = Work(np.zeros((1, n, 6)), np.zeros((n, 8)), pos_build, np.zeros((n, 3)),
+                    np.full(1, 7, dtype=np.int64))
+        assert pairs.split_near(g, p, run, work) == beyond
+        assert work.check_build[0] == check
+        m = p.near_start[-1]
+        np.testing.assert_array_equal(p.near[:m], np.nonzero(near)[0])
+        np.testing.assert_array_equal(p.near_row[:m], rows[near])
+        np.testing.assert_array_equal(p.near_partner[:m], p.partner[near])
+        np.testing.assert_array_equal(np.diff(p.near_start), np.bincount(rows[near], minlength=n))
+        np.testing.assert_array_equal(p.xi[near], xi0[near])
+        assert np.all(p.xi[~near] == 0.0) and np.all(p.half[~near] == -1.0)
+        np.testing.assert_array_equal(p.half[near], half0[near])
+        np.testing.assert_array_equal(work.pos_split, g.pos)
+    p.xi[:] = xi0
+    ref_acc, ref_xi = row_by_row(g, p, c, run)[:2]
+    p.xi[:] = xi0
+    pairs.split_near(g, p, run, work)
+    acc = np.zeros_like(ref_acc)
+    pairs.pair_block(0, n, g, p, c, run, acc)
+    assert np.abs(acc - ref_acc).max() <= 1e-12 * np.abs(ref_acc).max()
+    np.testing.assert_allclose(p.xi, ref_xi, rtol=1e-12, atol=1e-12 * np.abs(ref_xi).max())

@@ -220,7 +220,7 @@ def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, a
                np.full((n, 2, 3), 7.0), np.full(n, 3, dtype=np.int64))
     c = contact(material(e=0.5, mu=0.3, youngs=5e7, wall_lever="radius" if arm_radius
                          else "surface"))
-    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 0.0, 0.0, True, True)
+    run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 1.0, 1.0, 0.0, 0.0, True, True)
     batched = np.zeros((n, WALL_SUMS))
     wall_block(0, n, g, walls, c, run, batched)
 

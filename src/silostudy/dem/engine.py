@@ -15,7 +15,7 @@ import numpy as np
 
 from .contact import Contact
 from .neighbours import build_pairs, carry_history, cell_sort, reordered, rows_of
-from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap
+from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap, split_near
 from .state import Grains, Pairs, Run, Work
 from .stepper import advance, compute_forces, row_costs
 from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
@@ -26,6 +26,9 @@ GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "rad
                 "inv_mass", "inv_inertia", "ids", "wall_xi", "wall_force", "dissipated", "quat")
 #: the neighbour list and its aligned arrays
 PAIR_FIELDS = ("row_start", "partner", "pair_xi")
+#: the near shell (silostudy.dem.pairs.split_near) as a fraction of the skin: the force pass
+#: visits the pairs of the list whose gap was below it at the last split
+NEAR_FRACTION = 0.125
 
 
 class Engine:
@@ -61,6 +64,7 @@ class Engine:
         self.step_count = 0
         self.particle_steps = 0   # sum over steps of the grains in the system (work done)
         self.rebuilds = 0
+        self.splits = 0           # splits of the list into near pairs (not state: a diagnostic)
         self.rebuild_seconds = 0.0   # wall time spent in neighbour-list rebuilds (not state)
         self.dissipated_removed = 0.0
         # fastest normal approach (m/s) of any pair or grain-wall contact that could touch,
@@ -88,8 +92,10 @@ class Engine:
         self.row_start = np.zeros(n + 1, dtype=np.int64)
         self.partner = np.zeros(0, dtype=np.int64)
         self.pair_xi = np.zeros((0, 3))
-        self.consts = Run(self.dt, *self.gravity, (0.5 * self.skin) ** 2, self.mono_r_eff,
-                          self.mono_m_eff, bool(contact_output), self.energy_books)
+        shell = NEAR_FRACTION * self.skin
+        self.consts = Run(self.dt, *self.gravity, (0.5 * self.skin) ** 2, shell,
+                          (0.5 * shell) ** 2, self.mono_r_eff, self.mono_m_eff,
+                          bool(contact_output), self.energy_books)
         self._rebuild()
         self._forces()
 
@@ -157,6 +163,7 @@ class Engine:
         self.pair_half = np.full(npair, -1.0)
         self.pos_build = g["pos"].copy()
         self._mark_walls_near()
+        self._split()
         self.max_approach_speed = max(
             self.max_approach_speed,
             pair_max_approach(g["pos"], g["vel"], g["radius"], row_start, partner),
@@ -173,6 +180,17 @@ class Engine:
         walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.w, g["wall_xi"],
                    g["wall_force"], self.wall_near)
 
+    def _split(self) -> None:
+        """The near pairs of a new or restored list (silostudy.dem.pairs.split_near)."""
+        self.near = np.empty(self.partner.shape[0], dtype=np.int64)
+        self.near_row = np.empty(self.partner.shape[0], dtype=np.int64)
+        self.near_partner = np.empty(self.partner.shape[0], dtype=np.int64)
+        self.near_start = np.empty(self.n + 1, dtype=np.int64)
+        self.pos_split = np.empty((self.n, 3))
+        grains, pairs, work = self.bundles()
+        split_near(grains, pairs, self.consts, work)
+        self.splits += 1
+
     def bundles(self) -> tuple[Grains, Pairs, Work]:
         """The grain, pair and scratch bundles over the engine's current arrays (rebuilt cheaply;
         the scratch space is reused while the grain count and thread count stay)."""
@@ -181,13 +199,14 @@ class Engine:
                         g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
                         g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
         pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
-                      self.pair_row, row_costs(self.row_start, self.wall_near))
+                      row_costs(self.row_start, self.wall_near), self.near,
+                      self.near_row, self.near_partner, self.near_start)
         blocks = numba.get_num_threads()
         work = self.__dict__.get("_work")
         if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
             work = Work(np.zeros((blocks, self.n, 6)), np.zeros((self.n, WALL_SUMS)),
-                        self.pos_build)
-        self._work = work._replace(pos_build=self.pos_build)
+                        self.pos_build, self.pos_split, np.ones(1, dtype=np.int64))
+        self._work = work._replace(pos_build=self.pos_build, pos_split=self.pos_split)
         return grains, pairs, self._work
 
     def _forces(self) -> None:
@@ -200,9 +219,10 @@ class Engine:
         start_mid = False
         grains, pairs, work = self.bundles()
         while remaining > 0 or start_mid:
-            done, need = advance(max(remaining, 1), start_mid, grains, pairs, self.w,
-                                 self.contact, self.consts, work)
+            done, need, splits = advance(max(remaining, 1), start_mid, grains, pairs, self.w,
+                                         self.contact, self.consts, work)
             self.step_count += done
+            self.splits += splits
             self.particle_steps += done * grains.pos.shape[0]
             remaining -= done
             start_mid = bool(need)
@@ -316,3 +336,4 @@ class Engine:
         self.max_approach_speed = float(approach)
         self.__dict__.pop("_overlap_at", None)
         self._mark_walls_near()
+        self._split()

@@ -7,12 +7,21 @@ afterwards: no two threads write the same memory, and a run is deterministic for
 count (different counts agree to round-off).
 Torques use the branch length a = r - overlap/2 to the contact point in the middle of the overlap.
 
-A block runs in three passes over batches of whole rows (BATCH pairs or more):
-  1. gather (scalar, one flat loop over the batch's pairs, each pair's row i from p.row, without
-     a branch on whether a pair touches): every pair's normal, overlap,
-     branch lengths, relative velocity at the contact point and spring go to the next free place
-     of the columns (silostudy.dem.columns: one row of `cols` a quantity), which only a pair
-     that touches keeps; the list's springs are zeroed (a pair that parted keeps the zero);
+The pass visits only the near pairs of the list (`split_near`): those whose gap was below a thin
+shell (silostudy.dem.engine.NEAR_FRACTION of the skin) when the list was last split, which is
+done again whenever a grain has moved more than half the shell since (the drift counts them).
+No other pair can touch before that, and their springs are zero, so the pass gives what a pass
+over the whole list gives, bit for bit (tests/test_engine.py). In a settled bed of 4000 grains
+(skin 0.1 d, shell 0.0125 d) 74% of the list's pairs are near and 62% touch; the list is split
+every ~20 steps and rebuilt every ~170 (python benchmarks/step_parts.py).
+
+A block runs in three passes over batches of whole rows (BATCH near pairs or more):
+  1. gather (scalar, one flat loop over the batch's near pairs, each pair's place k in the list,
+     row i and partner j from p.near, p.near_row, p.near_partner: copies, so that the loads of
+     i and j do not wait on k's; without a branch on whether a pair touches): every pair's
+     normal, overlap, branch lengths, relative velocity at the contact point and spring go to
+     the next free place of the columns (silostudy.dem.columns: one row of `cols` a quantity),
+     which only a pair that touches keeps; the list's springs are zeroed (a pair that parted keeps the zero);
   2. the contact law over the columns (silostudy.dem.columns.contact_law: one loop that LLVM
      vectorises; for alike grains the reduced radius and mass are constants, not columns);
   3. scatter (scalar): the springs back to the list, force and torque onto j, row sums onto i,
@@ -52,41 +61,44 @@ def pair_block(lo, hi, g, p, c, run, acc):
     i and overlap/2 per pair kept. With run.track each row's dissipation is added to
     g.dissipated. With run.mono_r_eff > 0 all grains are alike and the reduced radius and mass
     are these constants (two divisions less per contact)."""
-    row_start = p.row_start
+    near_start = p.near_start
     widest = 0
     for i in range(lo, hi):
-        widest = max(widest, row_start[i + 1] - row_start[i])
+        widest = max(widest, near_start[i + 1] - near_start[i])
     size = max(BATCH, widest)
     cols = np.empty((COLUMNS, size))
     pair = np.empty(size, dtype=np.int64)     # the contact's place in the list (k)
     first = lo
     while first < hi:
         last = first + 1
-        while last < hi and row_start[last + 1] - row_start[first] <= size:
+        while last < hi and near_start[last + 1] - near_start[first] <= size:
             last += 1
-        m = gather_pairs(row_start[first], row_start[last], g, p, run, cols, pair)
+        m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair)
         contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
         scatter_rows(first, last, m, g, p, run, cols, pair, acc)
         first = last
 
 
 @kernel(inline="always")
-def gather_pairs(k0, k1, g, p, run, cols, pair):
-    """Pairs k0..k1-1 of the list into the columns, the ones that touch kept; returns how many.
-    One flat loop over the pairs (the row of each from p.row): a loop over rows around it
-    would end at a place that changes from row to row, a branch mispredicted about once a row."""
+def gather_pairs(q0, q1, g, p, run, cols, pair):
+    """Near pairs q0..q1-1 (p.near) into the columns, the ones that touch kept; returns how
+    many. One flat loop over the pairs (the row of each from p.near_row): a loop over rows
+    around it would end at a place that changes from row to row, a branch mispredicted about
+    once a row."""
     pos = g.pos
     vpred = g.vpred
     wpred = g.wpred
     radius = g.radius
     mass = g.mass
-    partner = p.partner
-    pair_row = p.row
     pair_xi = p.xi
+    near = p.near
+    near_row = p.near_row
+    near_partner = p.near_partner
     m = 0
-    for k in range(k0, k1):
-        i = pair_row[k]
-        j = partner[k]
+    for q in range(q0, q1):
+        k = near[q]
+        i = near_row[q]
+        j = near_partner[q]
         xi_ = pos[i, 0]
         yi_ = pos[i, 1]
         zi_ = pos[i, 2]
@@ -200,6 +212,73 @@ def scatter_rows(first, last, m, g, p, run, cols, pair, acc):
         acc[i, 5] += tzi
         if run.track:
             g.dissipated[i] += diss
+
+
+@kernel()
+def split_near(g, p, run, work):
+    """The near pairs of the list (p.near, p.near_start): those whose gap is below
+    run.near_shell at the current positions, kept in list order; the positions go to
+    work.pos_split. Sets work.check_build[0] to 1 when some grain may move more than half the
+    skin from work.pos_build before the next split (the drift checks it then, and only then):
+    when the farthest grain from its build position, plus half the shell, is not safely below
+    half the skin. Returns how many grains have moved more than half the skin since the build
+    (the drift's own test, at the same positions: the step that splits may be one that the
+    drift did not check).
+
+    Until some grain has moved more than half the shell from pos_split (the drift counts them),
+    no other pair of the list can touch, so the force pass visits the near pairs only. A pair
+    left out is apart now: its spring is zeroed (and its stored overlap marked apart), as the
+    force pass would have done at these positions. The same contacts in the same order
+    whatever the split's schedule, so a run does not depend on when the list was split."""
+    pos = g.pos
+    radius = g.radius
+    row_start = p.row_start
+    partner = p.partner
+    near = p.near
+    near_row = p.near_row
+    near_partner = p.near_partner
+    near_start = p.near_start
+    pair_xi = p.xi
+    half = p.half
+    store = run.store
+    shell = run.near_shell
+    pos_split = work.pos_split
+    pos_build = work.pos_build
+    n = pos.shape[0]
+    far2 = 0.0
+    beyond = 0
+    m = 0
+    for i in range(n):
+        near_start[i] = m
+        for k in range(row_start[i], row_start[i + 1]):
+            j = partner[k]
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            dz = pos[i, 2] - pos[j, 2]
+            reach = radius[i] + radius[j] + shell
+            near[m] = k
+            near_row[m] = i
+            near_partner[m] = j
+            if not dx * dx + dy * dy + dz * dz >= reach * reach:    # (a NaN is near)
+                m += 1
+            else:
+                pair_xi[k, 0] = 0.0
+                pair_xi[k, 1] = 0.0
+                pair_xi[k, 2] = 0.0
+                if store:
+                    half[k] = -1.0
+        moved2 = 0.0
+        for d in range(3):
+            pos_split[i, d] = pos[i, d]
+            e = pos[i, d] - pos_build[i, d]
+            moved2 += e * e
+        far2 = max(far2, moved2)
+        beyond += 1 if moved2 > run.limit2 else 0
+    near_start[n] = m
+    # |x - x_build| <= |x - x_split| + |x_split - x_build|; the factor covers the rounding
+    reach = math.sqrt(far2) + 0.5 * shell
+    work.check_build[0] = 1 if not reach * reach * (1.0 + 1e-9) < run.limit2 else 0
+    return beyond
 
 
 @kernel()

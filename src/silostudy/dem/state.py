@@ -45,11 +45,16 @@ class Pairs(NamedTuple):
     xi: np.ndarray           # (pairs, 3) m: tangential springs
     force: np.ndarray        # (pairs, 3) N on i, or (0, 3) without contact output
     half: np.ndarray         # (pairs,) m: overlap / 2, -1 when apart (contact output only)
-    row: np.ndarray          # (pairs,) int64: the row i of each pair (so that loops over pairs
-    #                          need not nest a loop over rows)
     cost_start: np.ndarray   # (n + 1,) int64: the work of rows 0..i-1 in pairs (a grain-wall
     #                          candidate counted as stepper.WALL_WEIGHT pairs): the threads'
     #                          blocks split it evenly
+    near: np.ndarray         # (pairs,) int64: the places k in the list of the pairs within the
+    #                          near shell at the last split (silostudy.dem.pairs.split_near), in
+    #                          list order; the first near_start[n] are in use
+    near_row: np.ndarray     # (pairs,) int64: row i of each near pair
+    near_partner: np.ndarray  # (pairs,) int64: partner j of each near pair
+    near_start: np.ndarray   # (n + 1,) int64: row i's near pairs are near[near_start[i]:
+    #                          near_start[i + 1]]
 
 
 class Run(NamedTuple):
@@ -60,6 +65,9 @@ class Run(NamedTuple):
     gy: float
     gz: float
     limit2: float            # (half the skin)^2, m^2: a grain that moved more asks a rebuild
+    near_shell: float        # m: a pair of the list is near when its gap is below this
+    near_limit2: float       # (near_shell / 2)^2, m^2: a grain that moved more since the last
+    #                          split asks a new split of the list into near pairs
     mono_r_eff: float        # > 0: all grains alike, the pair's reduced radius (m)
     mono_m_eff: float        # and reduced mass (kg)
     store: bool              # keep contact forces (snapshots with contacts)
@@ -72,3 +80,6 @@ class Work(NamedTuple):
     acc: np.ndarray          # (blocks, n, 6): one force/torque accumulator per block of rows
     wall_acc: np.ndarray     # (n, walls.WALL_SUMS): each grain's wall force, torque, dissipation
     pos_build: np.ndarray    # (n, 3) m: positions at the last list build
+    pos_split: np.ndarray    # (n, 3) m: positions at the last split into near pairs
+    check_build: np.ndarray  # (1,) int64: 1 while a grain may move half the skin from pos_build
+    #                          before the next split (silostudy.dem.pairs.split_near)

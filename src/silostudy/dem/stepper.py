@@ -4,6 +4,11 @@
 since the last neighbour-list build; the caller rebuilds the list and calls again with
 `start_mid=True`, which finishes that step (forces and kick) before going on. So a run is the same
 sequence of operations however it is cut into calls (the basis of bit-identical resume).
+When a grain has moved more than half the near shell since the last split of the list into near
+pairs (silostudy.dem.pairs.split_near), it splits the list again before the forces; the drift
+tests the half skin only when the last split found that a grain might reach it before the next
+(the split itself tests the step it is made at). Where the splits fall changes nothing but the
+work: a run is bit-identical to one that visits every pair of the list.
 
 Every kernel takes the bundles whole (silostudy.dem.state: g grains, p pairs, run, work;
 walls: silostudy.dem.walls.Walls; c: silostudy.dem.contact.Contact). Inside a `prange` loop,
@@ -19,7 +24,7 @@ from numba import prange
 
 from .integrate import drift, rotate_quaternions
 from .jit import kernel
-from .pairs import pair_block
+from .pairs import pair_block, split_near
 from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
                     wall_block)
 
@@ -131,24 +136,37 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
 
 @kernel(parallel=True)
 def advance(nsteps, start_mid, g, p, walls, c, run, work):
-    """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild)."""
+    """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild, splits
+    of the list into near pairs made)."""
     n = g.pos.shape[0]
     pos, vel, omega, vpred, wpred = g.pos, g.vel, g.omega, g.vpred, g.wpred
     force, torque, inv_mass, inv_inertia = g.force, g.torque, g.inv_mass, g.inv_inertia
     pos_build = work.pos_build
+    pos_split = work.pos_split
+    check_build = work.check_build
     dt = run.dt
     limit2 = run.limit2
+    near_limit2 = run.near_limit2
     done = 0
+    splits = 0
     for s in range(nsteps):
         if s > 0 or not start_mid:
             moved = 0
+            shifted = 0
+            check = check_build[0] != 0
             for i in prange(n):
-                moved += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                               inv_inertia, pos_build, limit2)
+                a, b = drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                             inv_inertia, pos_build, limit2, pos_split, near_limit2, check)
+                moved += a
+                shifted += b
             if g.quat.shape[0] > 0:
                 rotate_quaternions(g.quat, omega, dt)
             if moved > 0:
-                return done, True
+                return done, True, splits
+            if shifted > 0:
+                splits += 1
+                if split_near(g, p, run, work) > 0:
+                    return done, True, splits     # (the drift had not checked this step)
         compute_forces(g, p, walls, c, run, work, run.dt)
         done += 1
-    return done, False
+    return done, False, splits
