@@ -6,10 +6,12 @@ The standard benchmark bed (silostudy.bench.bench_study, filled once into a temp
 or read from --bed); then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
 another process on the core does not count): the grain-grain pass alone (pair_block over all
 rows), the grain-wall pass alone (wall_block over all rows), the whole force pass (pairs, the sum
-of the accumulators per grain, walls, gravity), the same without walls, the drift, and whole
-steps (with their list rebuilds). Prints microseconds per step and nanoseconds per contact, and
-the cost of a pair of the list and of a grain-wall candidate (the ratio that
-silostudy.dem.stepper.WALL_WEIGHT rounds). --law-asm prints instead what the vectorised contact
+of the accumulators per grain, walls, gravity), the same without walls, the drift (as most
+steps make it, and as it is when it also tests the build's half skin), the split of the list
+into near pairs (silostudy.dem.pairs.split_near), and whole steps (with their list rebuilds and
+splits). Prints microseconds per step and nanoseconds per contact, the cost of a near pair, of
+a list pair's share and of a grain-wall candidate (the last two: the ratio that
+silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a split come in. --law-asm prints instead what the vectorised contact
 law (silostudy.dem.columns.contact_law, alike grains, no energy books) compiles to on this
 machine: its vector instructions, square roots and divisions, counted in Numba's assembly.
 --blocks times instead each of two threads' blocks of rows alone (their grain-grain and
@@ -27,7 +29,7 @@ from numba import njit, prange
 
 from silostudy.bench import bench_bed, bench_engine, bench_study
 from silostudy.dem.integrate import drift
-from silostudy.dem.pairs import pair_block
+from silostudy.dem.pairs import pair_block, split_near
 from silostudy.dem.stepper import block_first_row, compute_forces
 from silostudy.dem.walls import wall_block
 from silostudy.silo.config import study_from_dict
@@ -37,6 +39,12 @@ from silostudy.silo.config import study_from_dict
 def pairs_loop(reps, g, p, c, run, acc):
     for _ in range(reps):
         pair_block(0, g.pos.shape[0], g, p, c, run, acc)
+
+
+@njit
+def split_loop(reps, g, p, run, work):
+    for _ in range(reps):
+        split_near(g, p, run, work)     # the same positions: the same split each time
 
 
 @njit
@@ -154,6 +162,7 @@ def main() -> None:
         "drift checking the build": lambda r: drift_loop(
             r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque, g.inv_mass,
             g.inv_inertia, pos_build, pos_split, True),
+        "split into near pairs": lambda r: split_loop(r, g, p, run, work),
     }
     out = {"particles": e.n, "contacts": contacts,
            "contacts_per_grain": e.contacts_per_grain(),
@@ -178,9 +187,11 @@ def main() -> None:
     candidates = int(np.bitwise_count(g.wall_near).sum())
     near = int(p.near_start[-1])
     out["ns a near pair"] = out["grain-grain pass"] * 1e3 / near
+    share = out["ns a list pair's share"] = out["grain-grain pass"] * 1e3 / len(e.partner)
     out["ns a wall candidate"] = out["grain-wall pass"] * 1e3 / max(candidates, 1)
     print(f"a near pair {out['ns a near pair']:.1f} ns ({near} of the list's "
-          f"{len(e.partner)}), a wall candidate {out['ns a wall candidate']:.1f} ns "
+          f"{len(e.partner)}: {share:.1f} ns a list "
+          f"pair), a wall candidate {out['ns a wall candidate']:.1f} ns "
           f"({candidates}); a rebuild every {out['steps a rebuild']:.0f} steps, a split into "
           f"near pairs every {out['steps a split']:.0f}")
     print(json.dumps(out))
