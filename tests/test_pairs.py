@@ -50,8 +50,8 @@ def scene(rng, n=400, wide_row=0, alike=False):
                np.zeros((n, 0, 3)), np.zeros((0, 0, 3)), np.zeros(n, dtype=np.int64))
     xi = rng.normal(scale=1e-6, size=(len(partner), 3))
     p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)),
-              row_start, np.arange(len(partner)),
-              rows_of(row_start), partner.copy(), row_start.copy())
+              row_start, np.arange(len(partner), dtype=np.uint32),
+              rows_of(row_start).astype(np.uint32), partner.astype(np.uint32), row_start.copy())
     return g, p
 
 

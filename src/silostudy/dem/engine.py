@@ -182,9 +182,12 @@ class Engine:
 
     def _split(self) -> None:
         """The near pairs of a new or restored list (silostudy.dem.pairs.split_near)."""
-        self.near = np.empty(self.partner.shape[0], dtype=np.int64)
-        self.near_row = np.empty(self.partner.shape[0], dtype=np.int64)
-        self.near_partner = np.empty(self.partner.shape[0], dtype=np.int64)
+        if max(self.partner.shape[0], self.n) >= 2 ** 32:
+            raise ValueError(f"{self.n} grains, {self.partner.shape[0]} pairs: the near pairs' "
+                             "indices are 32-bit (at most 2^32 - 1 of each)")
+        self.near = np.empty(self.partner.shape[0], dtype=np.uint32)
+        self.near_row = np.empty(self.partner.shape[0], dtype=np.uint32)
+        self.near_partner = np.empty(self.partner.shape[0], dtype=np.uint32)
         self.near_start = np.empty(self.n + 1, dtype=np.int64)
         self.pos_split = np.empty((self.n, 3))
         grains, pairs, work = self.bundles()

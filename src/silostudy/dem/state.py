@@ -48,11 +48,14 @@ class Pairs(NamedTuple):
     cost_start: np.ndarray   # (n + 1,) int64: the work of rows 0..i-1 in pairs (a grain-wall
     #                          candidate counted as stepper.WALL_WEIGHT pairs): the threads'
     #                          blocks split it evenly
-    near: np.ndarray         # (pairs,) int64: the places k in the list of the pairs within the
+    # (the near pairs' indices are unsigned: Numba wraps a negative index around, in a few
+    # instructions that a signed index loaded from memory always costs; the gather over the near
+    # pairs ran ~13% faster with unsigned rows and partners)
+    near: np.ndarray         # (pairs,) uint32: the places k in the list of the pairs within the
     #                          near shell at the last split (silostudy.dem.pairs.split_near), in
     #                          list order; the first near_start[n] are in use
-    near_row: np.ndarray     # (pairs,) int64: row i of each near pair
-    near_partner: np.ndarray  # (pairs,) int64: partner j of each near pair
+    near_row: np.ndarray     # (pairs,) uint32: row i of each near pair
+    near_partner: np.ndarray  # (pairs,) uint32: partner j of each near pair
     near_start: np.ndarray   # (n + 1,) int64: row i's near pairs are near[near_start[i]:
     #                          near_start[i + 1]]
 
