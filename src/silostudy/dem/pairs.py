@@ -95,7 +95,7 @@ def gather_pairs(q0, q1, g, p, run, cols, pair):
     near_row = p.near_row
     near_partner = p.near_partner
     m = 0
-    for q in range(q0, q1):
+    for q in range(np.uint64(q0), np.uint64(q1)):     # (unsigned: see Pairs.near)
         k = near[q]
         i = near_row[q]
         j = near_partner[q]
@@ -250,8 +250,8 @@ def split_near(g, p, run, work):
     m = 0
     for i in range(n):
         near_start[i] = m
-        for k in range(row_start[i], row_start[i + 1]):
-            j = partner[k]
+        for k in range(np.uint64(row_start[i]), np.uint64(row_start[i + 1])):
+            j = np.uint32(partner[k])     # (unsigned: see Pairs.near)
             dx = pos[i, 0] - pos[j, 0]
             dy = pos[i, 1] - pos[j, 1]
             dz = pos[i, 2] - pos[j, 2]
