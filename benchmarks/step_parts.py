@@ -16,6 +16,10 @@ law (silostudy.dem.columns.contact_law, alike grains, no energy books) compiles 
 machine: its vector instructions, square roots and divisions, counted in Numba's assembly.
 --blocks times instead each of two threads' blocks of rows alone (their grain-grain and
 grain-wall passes, one thread), the rows split by pairs alone and by work (stepper.row_costs).
+--phases times instead the grain-grain pass cut short: its gather alone, the gather and the
+law, and the whole pass, so that the differences give each phase's share (the gather zeroes
+the springs, which without the scatter stay zero: the law's vectorised loop costs the same
+whatever they hold, and nothing runs after these timings).
 """
 from __future__ import annotations
 
@@ -29,7 +33,8 @@ from numba import njit, prange
 
 from silostudy.bench import bench_bed, bench_engine, bench_study
 from silostudy.dem.integrate import drift
-from silostudy.dem.pairs import pair_block, split_near
+from silostudy.dem.columns import BATCH, COLUMNS, contact_law
+from silostudy.dem.pairs import gather_pairs, pair_block, scatter_rows, split_near
 from silostudy.dem.stepper import block_first_row, compute_forces
 from silostudy.dem.walls import wall_block
 from silostudy.silo.config import study_from_dict
@@ -39,6 +44,42 @@ from silostudy.silo.config import study_from_dict
 def pairs_loop(reps, g, p, c, run, acc):
     for _ in range(reps):
         pair_block(0, g.pos.shape[0], g, p, c, run, acc)
+
+
+@njit
+def phases_loop(reps, upto, g, p, c, run, acc):
+    """pair_block's batches over all rows, stopped after the gather (upto 1), the law (2) or
+    the scatter (3, the whole pass)."""
+    near_start = p.near_start
+    n = g.pos.shape[0]
+    size = BATCH
+    for i in range(n):
+        size = max(size, near_start[i + 1] - near_start[i])
+    cols = np.empty((COLUMNS, size))
+    pair = np.empty(size, dtype=np.int64)
+    for _ in range(reps):
+        first = 0
+        while first < n:
+            last = first + 1
+            while last < n and near_start[last + 1] - near_start[first] <= size:
+                last += 1
+            m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair)
+            if upto >= 2:
+                contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
+            if upto >= 3:
+                scatter_rows(first, last, m, g, p, run, cols, pair, acc)
+            first = last
+
+
+def phases(e, reps: int) -> dict:
+    """Microseconds a step of the grain-grain pass's phases (one thread, best of 5 rounds)."""
+    g, p, _ = e.bundles()
+    acc = np.zeros((e.n, 6))
+    out = {name: best_seconds(lambda r, u=upto: phases_loop(r, u, g, p, e.contact, e.consts, acc),
+                              reps) * 1e6
+           for upto, name in ((1, "gather"), (2, "gather and law"), (3, "whole pass"))}
+    return {"gather": out["gather"], "law": out["gather and law"] - out["gather"],
+            "scatter": out["whole pass"] - out["gather and law"], "whole pass": out["whole pass"]}
 
 
 @njit
@@ -132,6 +173,8 @@ def main() -> None:
     ap.add_argument("--law-asm", action="store_true", help="count the law's vector instructions")
     ap.add_argument("--blocks", action="store_true",
                     help="time two threads' blocks alone, split by pairs and by work")
+    ap.add_argument("--phases", action="store_true",
+                    help="time the grain-grain pass's gather, law and scatter")
     a = ap.parse_args()
     if a.law_asm:
         print(json.dumps(law_asm()))
@@ -144,6 +187,11 @@ def main() -> None:
         for k, v in two_blocks(e, a.repeats).items():
             print(f"{k:32s} " + (" / ".join(f"{t:.1f} us" for t in v) if isinstance(v, list)
                                  else str(v)))
+        return
+    if a.phases:
+        contacts = 0.5 * e.contacts_per_grain() * e.n
+        for k, v in phases(e, a.repeats).items():
+            print(f"{k:44s} {v:7.1f} us a step  {v / contacts * 1e3:5.1f} ns a contact")
         return
     g, p, work = e.bundles()
     c, run = e.contact, e.consts

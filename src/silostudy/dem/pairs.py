@@ -21,7 +21,8 @@ A block runs in three passes over batches of whole rows (BATCH near pairs or mor
      i and j do not wait on k's; without a branch on whether a pair touches): every pair's
      normal, overlap, branch lengths, relative velocity at the contact point and spring go to
      the next free place of the columns (silostudy.dem.columns: one row of `cols` a quantity),
-     which only a pair that touches keeps; the list's springs are zeroed (a pair that parted keeps the zero);
+     which only a pair that touches keeps; the list's springs are zeroed (a pair that parted
+     keeps the zero);
   2. the contact law over the columns (silostudy.dem.columns.contact_law: one loop that LLVM
      vectorises; for alike grains the reduced radius and mass are constants, not columns);
   3. scatter (scalar): the springs back to the list, force and torque onto j, row sums onto i,
