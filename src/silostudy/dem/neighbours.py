@@ -73,7 +73,9 @@ def cell_sort(pos, cell_size):
 @kernel(inline="always")
 def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, limit):
     """The partners j > i of grain i within reach: the first `limit` go to out[0:limit]; returns
-    how many there are (more than `limit` tells the caller to retry with a wider buffer)."""
+    how many there are (more than `limit` tells the caller to retry with a wider buffer).
+    Grains are sorted by cell, so a cell before i's (in the order z, y, x) holds no j > i: only
+    i's own cell and the 13 after it are scanned, in the order of a scan of all 27."""
     c = cell_of[i]
     cx = c % dims[0]
     cy = (c // dims[0]) % dims[1]
@@ -83,15 +85,15 @@ def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, limit):
     zi = pos[i, 2]
     ri = radius[i]
     m = 0
-    for dz in range(-1, 2):
+    for dz in range(0, 2):
         z = cz + dz
-        if z < 0 or z >= dims[2]:
+        if z >= dims[2]:
             continue
-        for dy in range(-1, 2):
+        for dy in range(-1 if dz > 0 else 0, 2):
             y = cy + dy
             if y < 0 or y >= dims[1]:
                 continue
-            for dx in range(-1, 2):
+            for dx in range(-1 if dz > 0 or dy > 0 else 0, 2):
                 x = cx + dx
                 if x < 0 or x >= dims[0]:
                     continue
@@ -102,10 +104,10 @@ def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, limit):
                     ddx = pos[j, 0] - xi
                     ddy = pos[j, 1] - yi
                     ddz = pos[j, 2] - zi
-                    if ddx * ddx + ddy * ddy + ddz * ddz < reach * reach:
-                        if m < limit:
-                            out[m] = j
-                        m += 1
+                    # without a branch on the test (it fails for most candidates, unpredictably):
+                    # every candidate is written to the next free place (out holds limit + 1)
+                    out[min(m, limit)] = j
+                    m += 1 if ddx * ddx + ddy * ddy + ddz * ddz < reach * reach else 0
     return m
 
 
@@ -119,7 +121,7 @@ def build_pairs(pos, radius, skin, cell_of, cell_start, dims):
     counts = np.zeros(n + 1, dtype=np.int64)
     width = 32
     while True:
-        buf = np.empty((n, width), dtype=np.int32)
+        buf = np.empty((n, width + 1), dtype=np.int32)
         for i in prange(n):
             counts[i + 1] = _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, buf[i],
                                       width)
