@@ -11,11 +11,14 @@ steps make it, and as it is when it also tests the build's half skin), the split
 into near pairs (silostudy.dem.pairs.split_near), and whole steps (with their list rebuilds and
 splits). Prints microseconds per step and nanoseconds per contact, the cost of a near pair, of
 a list pair's share and of a grain-wall candidate (the last two: the ratio that
-silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a split come in. --law-asm prints instead what the vectorised contact
-law (silostudy.dem.columns.contact_law, alike grains, no energy books) compiles to on this
-machine: its vector instructions, square roots and divisions, counted in Numba's assembly.
+silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a split come in.
+--law-asm prints instead what the vectorised contact law (silostudy.dem.columns.contact_law,
+alike grains, no energy books) compiles to on this machine: its vector instructions, square
+roots and divisions, counted in Numba's assembly.
 --blocks times instead each of two threads' blocks of rows alone (their grain-grain and
 grain-wall passes, one thread), the rows split by pairs alone and by work (stepper.row_costs).
+--regions times instead the start of a parallel region (an almost empty prange loop, best of 5
+rounds of 20000, wall clock) with one and with two threads: a step starts three.
 --phases times instead the grain-grain pass cut short: its gather alone, the gather and the
 law, and the whole pass, so that the differences give each phase's share (the gather zeroes
 the springs, which without the scatter stay zero: the law's vectorised loop costs the same
@@ -80,6 +83,30 @@ def phases(e, reps: int) -> dict:
            for upto, name in ((1, "gather"), (2, "gather and law"), (3, "whole pass"))}
     return {"gather": out["gather"], "law": out["gather and law"] - out["gather"],
             "scatter": out["whole pass"] - out["gather and law"], "whole pass": out["whole pass"]}
+
+
+@njit(parallel=True)
+def regions_loop(reps, a):
+    for _ in range(reps):
+        for b in prange(a.shape[0]):
+            a[b] += 1.0
+
+
+def regions() -> dict:
+    """Microseconds to start and end one parallel region, with 1 and 2 threads."""
+    out = {}
+    a = np.zeros(2)
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        regions_loop(10, a)
+        best = np.inf
+        for _ in range(5):
+            t = time.perf_counter()
+            regions_loop(20000, a)
+            best = min(best, (time.perf_counter() - t) / 20000)
+        out[f"a parallel region, {threads} thread(s)"] = best * 1e6
+    numba.set_num_threads(1)
+    return out
 
 
 @njit
@@ -173,11 +200,17 @@ def main() -> None:
     ap.add_argument("--law-asm", action="store_true", help="count the law's vector instructions")
     ap.add_argument("--blocks", action="store_true",
                     help="time two threads' blocks alone, split by pairs and by work")
+    ap.add_argument("--regions", action="store_true",
+                    help="time the start of a parallel region with 1 and 2 threads")
     ap.add_argument("--phases", action="store_true",
                     help="time the grain-grain pass's gather, law and scatter")
     a = ap.parse_args()
     if a.law_asm:
         print(json.dumps(law_asm()))
+        return
+    if a.regions:
+        for k, v in regions().items():
+            print(f"{k:32s} {v:6.2f} us")
         return
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))

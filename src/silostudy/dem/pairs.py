@@ -29,12 +29,20 @@ A block runs in three passes over batches of whole rows (BATCH near pairs or mor
      in the same order as a row-by-row loop.
 The same operations in the same order as the row-by-row loop with the law inlined that this
 replaced: the results are bit-identical to it (benchmarks/bit_identity.py --base 4017858).
-Measured (settled bed of 4000 grains, one thread, the pass alone): ~33 ns per contact against
-~49 for the row-by-row loop, of which the gather takes ~16, the law ~6, the scatter ~10. What
-did not pay: the branch on whether a pair touches (mispredicted for a third of the pairs: +7
-ns), the contact's geometry or its torques inside the vectorised loop (with more columns LLVM's
-run-time alias checks between them grow past its limit and the loop stays scalar; a flat array
-with constant column offsets vectorises but ran ~4 ns slower), a law rewritten without
+Measured when it was written (settled bed of 4000 grains, one thread, the pass alone): ~33 ns
+per contact against ~49 for the row-by-row loop. Now, on the AMD EPYC development machine, with
+the near pairs and their unsigned indices (python benchmarks/step_parts.py --phases, two runs):
+~36 ns a contact, ~300 us a step, of which the gather ~125 us (15 ns a contact, 12 a near
+pair), the law ~89 (10.5), the scatter ~88 (10.5). What did not pay (session 14, the same
+command, or step_parts.py without --phases): one flat loop over a batch's contacts in the
+scatter, each row's sums sent to its grain at its last contact by a select instead of at the
+end of a loop over rows (bit-identical: the scatter 88 -> 105 us); the scatter reading j and k
+through the near pair's place (no change); batches of 128 (no change); signed 32-bit indices
+(no change: what pays is that they are unsigned). What did not pay before: the branch on
+whether a pair touches (mispredicted for a third of the pairs: +7 ns), the contact's geometry
+or its torques inside the vectorised loop (with more columns LLVM's run-time alias checks
+between them grow past its limit and the loop stays scalar; a flat array with constant column
+offsets vectorises but ran ~4 ns slower), a law rewritten without
 branches (1.6 ns faster here, slower for the walls, and not bit-identical), and a first pass
 that only tests and compacts the touching pairs before gathering them (~28% slower in a scratch
 harness, session 8; not a repo command, so only its direction is worth quoting). Nor, for alike
