@@ -120,10 +120,18 @@ def fig10_kinetic_pressure_maps(means_by_d: dict[float, list[xr.Dataset]], path)
         ms = sorted(means_by_d[D], key=lambda d: d.attrs["rotation_frequency"])
         for j in range(ncol):
             ax = axes[i][j]
-            if j >= len(ms) or "kinetic_pressure" not in ms[j]:
+            if j >= len(ms):
                 ax.set_axis_off()
                 continue
             m = ms[j]
+            if "kinetic_pressure" not in m:
+                # no frame to average (frames = 0): the run did not flow while it was filmed
+                ax.set_title(f"D = {D * 1e3:g} mm, {_label(m)}", fontsize=8)
+                note(ax, "no snapshot while\nflowing: the run\nclogged (Fig. 4)"
+                     if m.attrs.get("frames") == 0 else "no kinetic\npressure in this run")
+                ax.set_xticks([])
+                ax.set_yticks([])
+                continue
             rc = float(m.attrs["silo_radius"])
             image = ax.pcolormesh(m.r / rc, m.z / rc, m.kinetic_pressure.values.T, vmin=0,
                                   vmax=vmax, cmap="inferno", shading="nearest")
