@@ -420,10 +420,10 @@ def _per_simulation(per_rung: np.ndarray, values: xr.Dataset,
     Rungs of several levers can run one simulation (a lever's reference that is another's rung,
     the statistical levers' rungs on the base runs, whose recorded cost is the shortened run's):
     the simulation is counted once, at its full cost."""
-    names = list(values.rung.values)
+    place = {str(name): k for k, name in enumerate(values.rung.values)}
     out: dict[str, float] = {}
     for (lever, value), sim in rung_sim.items():
-        c = float(per_rung[names.index(f"{lever}={value:g}")])
+        c = float(per_rung[place[f"{lever}={value:g}"]])
         out[sim] = max(out.get(sim, c), c)
     return out
 
