@@ -16,7 +16,9 @@ silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a sp
 alike grains, no energy books) compiles to on this machine: its vector instructions, square
 roots and divisions, counted in Numba's assembly.
 --blocks times instead each of two threads' blocks of rows alone (their grain-grain and
-grain-wall passes, one thread), the rows split by pairs alone and by work (stepper.row_costs).
+grain-wall passes, one thread), the rows split by pairs alone and by work (stepper.row_costs),
+and then the blocks split by work side by side on two threads against each alone, in wall-clock
+time (what two threads lose when both run).
 --regions times instead the start of a parallel region (an almost empty prange loop, best of 5
 rounds of 20000, wall clock) with one and with two threads: a step starts three.
 --phases times instead the grain-grain pass cut short: its gather alone, the gather and the
@@ -142,7 +144,43 @@ def two_blocks(e, reps: int) -> dict:
             r, lo, hi, g, p, e.w, e.contact, e.consts, acc, wacc), reps) * 1e6
             for lo, hi in zip(bounds[:-1], bounds[1:])]
         out[name + ": first row of block 1"] = int(bounds[1])
+    # the blocks split by work, side by side on two threads as a step runs them, against each
+    # alone, both in wall-clock time (a thread's CPU time counts its wait for the other)
+    bounds = np.array([block_first_row(b, 2, p.cost_start) for b in range(3)])
+    acc2 = np.zeros((2, e.n, 6))
+    alone = []
+    for b in range(2):
+        alone.append(best_wall(lambda r, b=b: block_loop(
+            r, bounds[b], bounds[b + 1], g, p, e.w, e.contact, e.consts, acc, wacc), reps))
+    numba.set_num_threads(2)
+    try:
+        both = best_wall(lambda r: blocks_side_by_side(r, bounds, g, p, e.w, e.contact,
+                                                       e.consts, acc2, wacc), reps)
+    finally:
+        numba.set_num_threads(1)
+    out["by work, each alone (wall clock)"] = [t * 1e6 for t in alone]
+    out["by work, side by side on two threads (wall clock)"] = [both * 1e6]
     return out
+
+
+@njit(parallel=True)
+def blocks_side_by_side(reps, bounds, g, p, walls, c, run, acc2, wacc):
+    for _ in range(reps):
+        for b in prange(2):
+            pair_block(bounds[b], bounds[b + 1], g, p, c, run, acc2[b])
+            wall_block(bounds[b], bounds[b + 1], g, walls, c, run, wacc)
+        wacc[:] = 0.0
+
+
+def best_wall(call, reps: int, rounds: int = 5) -> float:
+    """Seconds a call of `call(reps)` takes per rep, wall clock, best of `rounds`."""
+    call(1)
+    best = np.inf
+    for _ in range(rounds):
+        t = time.perf_counter()
+        call(reps)
+        best = min(best, (time.perf_counter() - t) / reps)
+    return best
 
 
 @njit
