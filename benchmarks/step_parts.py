@@ -100,13 +100,8 @@ def regions() -> dict:
     a = np.zeros(2)
     for threads in (1, 2):
         numba.set_num_threads(threads)
-        regions_loop(10, a)
-        best = np.inf
-        for _ in range(5):
-            t = time.perf_counter()
-            regions_loop(20000, a)
-            best = min(best, (time.perf_counter() - t) / 20000)
-        out[f"a parallel region, {threads} thread(s)"] = best * 1e6
+        out[f"a parallel region, {threads} thread(s)"] = best_seconds(
+            lambda r: regions_loop(r, a), 20000, clock=time.perf_counter) * 1e6
     numba.set_num_threads(1)
     return out
 
@@ -150,12 +145,14 @@ def two_blocks(e, reps: int) -> dict:
     acc2 = np.zeros((2, e.n, 6))
     alone = []
     for b in range(2):
-        alone.append(best_wall(lambda r, b=b: block_loop(
-            r, bounds[b], bounds[b + 1], g, p, e.w, e.contact, e.consts, acc, wacc), reps))
+        alone.append(best_seconds(lambda r, b=b: block_loop(
+            r, bounds[b], bounds[b + 1], g, p, e.w, e.contact, e.consts, acc, wacc), reps,
+            clock=time.perf_counter))
     numba.set_num_threads(2)
     try:
-        both = best_wall(lambda r: blocks_side_by_side(r, bounds, g, p, e.w, e.contact,
-                                                       e.consts, acc2, wacc), reps)
+        both = best_seconds(lambda r: blocks_side_by_side(r, bounds, g, p, e.w, e.contact,
+                                                          e.consts, acc2, wacc), reps,
+                            clock=time.perf_counter)
     finally:
         numba.set_num_threads(1)
     out["by work, each alone (wall clock)"] = [t * 1e6 for t in alone]
@@ -170,17 +167,6 @@ def blocks_side_by_side(reps, bounds, g, p, walls, c, run, acc2, wacc):
             pair_block(bounds[b], bounds[b + 1], g, p, c, run, acc2[b])
             wall_block(bounds[b], bounds[b + 1], g, walls, c, run, wacc)
         wacc[:] = 0.0
-
-
-def best_wall(call, reps: int, rounds: int = 5) -> float:
-    """Seconds a call of `call(reps)` takes per rep, wall clock, best of `rounds`."""
-    call(1)
-    best = np.inf
-    for _ in range(rounds):
-        t = time.perf_counter()
-        call(reps)
-        best = min(best, (time.perf_counter() - t) / reps)
-    return best
 
 
 @njit
@@ -201,13 +187,15 @@ def drift_loop(reps, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv
     return moved
 
 
-def best_seconds(call, reps: int, rounds: int = 5) -> float:
+def best_seconds(call, reps: int, rounds: int = 5, clock=time.thread_time) -> float:
+    """Seconds per rep of `call(reps)`, best of `rounds`, by `clock` (the thread's CPU time, or
+    time.perf_counter for wall-clock time where a thread waits for another)."""
     call(1)
     best = np.inf
     for _ in range(rounds):
-        t = time.thread_time()
+        t = clock()
         call(reps)
-        best = min(best, (time.thread_time() - t) / reps)
+        best = min(best, (clock() - t) / reps)
     return best
 
 
