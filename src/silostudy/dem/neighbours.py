@@ -75,7 +75,8 @@ def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, limit):
     """The partners j > i of grain i within reach: the first `limit` go to out[0:limit]; returns
     how many there are (more than `limit` tells the caller to retry with a wider buffer).
     Grains are sorted by cell, so a cell before i's (in the order z, y, x) holds no j > i: only
-    i's own cell and the 13 after it are scanned, in the order of a scan of all 27."""
+    i's own cell and the 13 after it are scanned, in the order of a scan of all 27, as five runs
+    of grains (the cells along x of a row of cells hold consecutive grains)."""
     c = cell_of[i]
     cx = c % dims[0]
     cy = (c // dims[0]) % dims[1]
@@ -93,21 +94,21 @@ def _scan_row(i, pos, radius, skin, cell_of, cell_start, dims, out, limit):
             y = cy + dy
             if y < 0 or y >= dims[1]:
                 continue
-            for dx in range(-1 if dz > 0 or dy > 0 else 0, 2):
-                x = cx + dx
-                if x < 0 or x >= dims[0]:
-                    continue
-                cc = (z * dims[1] + y) * dims[0] + x
-                # grains are sorted by cell: only those after i (j > i) are partners
-                for j in range(max(cell_start[cc], i + 1), cell_start[cc + 1]):
-                    reach = ri + radius[j] + skin
-                    ddx = pos[j, 0] - xi
-                    ddy = pos[j, 1] - yi
-                    ddz = pos[j, 2] - zi
-                    # without a branch on the test (it fails for most candidates, unpredictably):
-                    # every candidate is written to the next free place (out holds limit + 1)
-                    out[min(m, limit)] = j
-                    m += 1 if ddx * ddx + ddy * ddy + ddz * ddz < reach * reach else 0
+            # the cells x-1..x+1 of this (z, y) follow each other, and so do their grains: one
+            # run of grains, in the order of a scan of the three cells one by one
+            x_lo = max(cx - 1 if dz > 0 or dy > 0 else cx, 0)
+            x_hi = min(cx + 1, dims[0] - 1)
+            row = (z * dims[1] + y) * dims[0]
+            # grains are sorted by cell: only those after i (j > i) are partners
+            for j in range(max(cell_start[row + x_lo], i + 1), cell_start[row + x_hi + 1]):
+                reach = ri + radius[j] + skin
+                ddx = pos[j, 0] - xi
+                ddy = pos[j, 1] - yi
+                ddz = pos[j, 2] - zi
+                # without a branch on the test (it fails for most candidates, unpredictably):
+                # every candidate is written to the next free place (out holds limit + 1)
+                out[min(m, limit)] = j
+                m += 1 if ddx * ddx + ddy * ddy + ddz * ddz < reach * reach else 0
     return m
 
 
