@@ -157,7 +157,6 @@ class Engine:
         self.pair_xi = carry_history(full, row_start, partner, self.row_start, self.partner,
                                      self.pair_xi)
         self.row_start, self.partner = row_start, partner
-        self.pair_row = rows_of(row_start)
         npair = partner.shape[0] if self.contact_output else 0
         self.pair_force = np.zeros((npair, 3))
         self.pair_half = np.full(npair, -1.0)
@@ -179,6 +178,9 @@ class Engine:
             raise ValueError(f"{len(self.walls)} walls: at most 62 (one bit each in wall_near)")
         walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.w, g["wall_xi"],
                    g["wall_force"], self.wall_near)
+        # the threads' blocks follow the rows' work, which changes with the list or the walls near
+        # (every change of either ends here)
+        self.cost_start = row_costs(self.row_start, self.wall_near)
 
     def _split(self) -> None:
         """The near pairs of a new or restored list (silostudy.dem.pairs.split_near)."""
@@ -202,7 +204,7 @@ class Engine:
                         g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
                         g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
         pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
-                      row_costs(self.row_start, self.wall_near), self.near,
+                      self.cost_start, self.near,
                       self.near_row, self.near_partner, self.near_start)
         blocks = numba.get_num_threads()
         work = self.__dict__.get("_work")
@@ -258,6 +260,13 @@ class Engine:
                 else math.nan)   # not booked: the engine was made with energy_books=False
         return {"kinetic_translational": kin, "kinetic_rotational": rot, "elastic": el,
                 "potential": pot, "dissipated": diss}
+
+    @property
+    def pair_row(self) -> np.ndarray:
+        """Row i of every pair of the list, (pairs,) int64: made when asked (only the
+        observables below read it; made at every build it took ~87 us of a ~1.5-2 ms rebuild
+        of 4000 grains)."""
+        return rows_of(self.row_start)
 
     def contacts_per_grain(self) -> float:
         """Grain-grain contacts per grain now (each contact counted for both grains)."""
@@ -330,7 +339,6 @@ class Engine:
             self.g[k] = np.array(s[f"g_{k}"])
         for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half"):
             setattr(self, k, np.array(s[k]))
-        self.pair_row = rows_of(self.row_start)
         self.w = self.w._replace(omega=np.array(s["wall_omega"]))
         self.removed_ids = [int(i) for i in s["removed_ids"]]
         step, rebuilds, diss, work, approach = s["scalars"]
