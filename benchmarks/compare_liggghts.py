@@ -12,7 +12,10 @@ the machine does not favour either. The discharge scene (30 mm orifice, bottom a
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin); --discharge-skins the same for
 the discharge scene, whose fast grains below the orifice trigger a rebuild every ~50 steps
-(every ~20 at the studies' dt = 2e-5 s).
+(every ~20 at the studies' dt = 2e-5 s). Each round also times benchmarks/second_cpu.py (a
+perfectly parallel, compute-bound loop at one and two threads) right after silostudy's two
+threads: second_cpu_gain well below 2 says the machine's two CPUs share a core or a host
+neighbour takes one, so that two-thread figures from it say little about two real cores.
 """
 from __future__ import annotations
 
@@ -26,6 +29,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from second_cpu import second_cpu_rates
 
 from silostudy.bench import bench_bed, bench_engine, bench_study, best_rate, print_and_save
 from silostudy.reduce.intervals import replicate_interval
@@ -115,6 +120,10 @@ def main() -> None:
                 keep(f"silostudy_serial_skin{skin:g}", silostudy_rate(study, filled, a.steps, 1, skin))
             keep("silostudy_serial", rounds[-1][f"silostudy_serial_skin{skins[0]:g}"])
             keep("silostudy_2_threads", silostudy_rate(study, filled, a.steps, 2, skins[0]))
+            # what a second CPU gives compute-bound work here in the same round (second_cpu.py)
+            one, two = second_cpu_rates()
+            keep("second_cpu_1_thread", one)
+            keep("second_cpu_2_threads", two)
             for skin in [None] + discharge_skins:
                 rate, rebuilds[skin] = discharge_rate(study, filled, a.steps, 1, skin=skin)
                 keep("silostudy_discharge_serial" + ("" if skin is None else f"_skin{skin:g}"),
@@ -123,7 +132,8 @@ def main() -> None:
     lig = best["liggghts_serial"]
     ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
               "thread_scaling": ("silostudy_2_threads", "silostudy_serial"),
-              "discharge_over_settled": ("silostudy_discharge_serial", "silostudy_serial")}
+              "discharge_over_settled": ("silostudy_discharge_serial", "silostudy_serial"),
+              "second_cpu_gain": ("second_cpu_2_threads", "second_cpu_1_thread")}
     out = {"particles": a.particles, "steps": a.steps, "rounds": a.rounds, **best,
            **{k: best[num] / best[den] for k, (num, den) in ratios.items()}}
     # the same ratios within each round (both figures from the same spell of the machine), with

@@ -1,9 +1,11 @@
 """Where a step goes: each part of the step timed alone in a compiled loop, one thread.
 
-    python benchmarks/step_parts.py [--particles 4000] [--repeats 200] [--law-asm] [--blocks]
+    python benchmarks/step_parts.py [--particles 4000] [--repeats 200] [--scene discharge]
+                                    [--law-asm] [--blocks] [--regions] [--phases]
 
 The standard benchmark bed (silostudy.bench.bench_study, filled once into a temporary folder,
-or read from --bed); then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
+or read from --bed), settled, or with --scene discharge the discharge scene of
+compare_liggghts.py (orifice open, bottom turning, sink below) after 3000 steps of flow; then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
 another process on the core does not count): the grain-grain pass alone (pair_block over all
 rows), the grain-wall pass alone (wall_block over all rows), the whole force pass (pairs, the sum
 of the accumulators per grain, walls, gravity), the same without walls, the drift (as most
@@ -36,7 +38,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from silostudy.bench import bench_bed, bench_engine, bench_study
+from silostudy.bench import SCENES, bench_bed, bench_engine, bench_study
 from silostudy.dem.integrate import drift
 from silostudy.dem.columns import BATCH, COLUMNS, contact_law
 from silostudy.dem.pairs import gather_pairs, pair_block, scatter_rows, split_near
@@ -223,6 +225,8 @@ def main() -> None:
     ap.add_argument("--particles", type=int, default=4000)
     ap.add_argument("--repeats", type=int, default=200)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
+    ap.add_argument("--scene", default="settled", choices=SCENES,
+                    help="the settled bed, or the discharge scene after 3000 steps of flow")
     ap.add_argument("--law-asm", action="store_true", help="count the law's vector instructions")
     ap.add_argument("--blocks", action="store_true",
                     help="time two threads' blocks alone, split by pairs and by work")
@@ -240,8 +244,8 @@ def main() -> None:
         return
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))
-    e = bench_engine(study, bench_bed(study, a.bed))
-    e.run(300)
+    e = bench_engine(study, bench_bed(study, a.bed), a.scene)
+    e.run(300 if a.scene == "settled" else 3000)     # (as compare_liggghts.py times them)
     if a.blocks:
         for k, v in two_blocks(e, a.repeats).items():
             print(f"{k:32s} " + (" / ".join(f"{t:.1f} us" for t in v) if isinstance(v, list)
