@@ -15,7 +15,8 @@ over the whole list gives, bit for bit (tests/test_engine.py). In a settled bed 
 (skin 0.1 d, shell 0.0125 d) 74% of the list's pairs are near and 62% touch; the list is split
 every ~20 steps and rebuilt every ~170 (python benchmarks/step_parts.py).
 
-A block runs in three passes over batches of whole rows (BATCH near pairs or more):
+A block runs in three passes over batches of whole rows (at most BATCH near pairs; a longer
+row goes in chunks of BATCH, its chunks' sums added to grain i in turn):
   1. gather (scalar, one flat loop over the batch's near pairs, each pair's place k in the list,
      row i and partner j from p.near, p.near_row, p.near_partner: copies, so that the loads of
      i and j do not wait on k's; without a branch on whether a pair touches): every pair's
@@ -71,16 +72,24 @@ def pair_block(lo, hi, g, p, c, run, acc):
     g.dissipated. With run.mono_r_eff > 0 all grains are alike and the reduced radius and mass
     are these constants (two divisions less per contact)."""
     near_start = p.near_start
-    widest = 0
-    for i in range(lo, hi):
-        widest = max(widest, near_start[i + 1] - near_start[i])
-    size = max(BATCH, widest)
-    cols = np.empty((COLUMNS, size))
-    pair = np.empty(size, dtype=np.int64)     # the contact's place in the list (k)
+    # a constant shape: each column's place is then a constant offset from one pointer (with
+    # the shape known only at run time, LLVM kept 21 column pointers, most of them on the stack)
+    cols = np.empty((COLUMNS, BATCH))
+    pair = np.empty(BATCH, dtype=np.int64)     # the contact's place in the list (k)
     first = lo
     while first < hi:
+        row_end = near_start[first + 1]
+        if row_end - near_start[first] > BATCH:
+            # a row with more near pairs than a batch holds (very unlike radii): in chunks, each
+            # chunk's sums added to grain i in turn (round-off apart, the same forces)
+            for q0 in range(near_start[first], row_end, BATCH):
+                m = gather_pairs(q0, min(q0 + BATCH, row_end), g, p, run, cols, pair)
+                contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
+                scatter_rows(first, first + 1, m, g, p, run, cols, pair, acc)
+            first += 1
+            continue
         last = first + 1
-        while last < hi and near_start[last + 1] - near_start[first] <= size:
+        while last < hi and near_start[last + 1] - near_start[first] <= BATCH:
             last += 1
         m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair)
         contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
