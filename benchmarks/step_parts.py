@@ -59,22 +59,20 @@ def phases_loop(reps, upto, g, p, c, run, acc):
     the scatter (3, the whole pass)."""
     near_start = p.near_start
     n = g.pos.shape[0]
-    size = BATCH
-    for i in range(n):
-        size = max(size, near_start[i + 1] - near_start[i])
-    cols = np.empty((COLUMNS, size))
-    pair = np.empty(size, dtype=np.int64)
+    cols = np.empty((COLUMNS, BATCH))
+    pair = np.empty(BATCH, dtype=np.uint32)
+    pair_j = np.empty(BATCH, dtype=np.uint32)
     for _ in range(reps):
         first = 0
-        while first < n:
+        while first < n:      # (pair_block's batches; no row here is longer than a batch)
             last = first + 1
-            while last < n and near_start[last + 1] - near_start[first] <= size:
+            while last < n and near_start[last + 1] - near_start[first] <= BATCH:
                 last += 1
-            m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair)
+            m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair, pair_j)
             if upto >= 2:
                 contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
             if upto >= 3:
-                scatter_rows(first, last, m, g, p, run, cols, pair, acc)
+                scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc)
             first = last
 
 

@@ -75,7 +75,9 @@ def pair_block(lo, hi, g, p, c, run, acc):
     # a constant shape: each column's place is then a constant offset from one pointer (with
     # the shape known only at run time, LLVM kept 21 column pointers, most of them on the stack)
     cols = np.empty((COLUMNS, BATCH))
-    pair = np.empty(BATCH, dtype=np.int64)     # the contact's place in the list (k)
+    # each contact's place k in the list and its partner j, unsigned (see Pairs.near)
+    pair = np.empty(BATCH, dtype=np.uint32)
+    pair_j = np.empty(BATCH, dtype=np.uint32)
     first = lo
     while first < hi:
         row_end = near_start[first + 1]
@@ -83,22 +85,22 @@ def pair_block(lo, hi, g, p, c, run, acc):
             # a row with more near pairs than a batch holds (very unlike radii): in chunks, each
             # chunk's sums added to grain i in turn (round-off apart, the same forces)
             for q0 in range(near_start[first], row_end, BATCH):
-                m = gather_pairs(q0, min(q0 + BATCH, row_end), g, p, run, cols, pair)
+                m = gather_pairs(q0, min(q0 + BATCH, row_end), g, p, run, cols, pair, pair_j)
                 contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
-                scatter_rows(first, first + 1, m, g, p, run, cols, pair, acc)
+                scatter_rows(first, first + 1, m, g, p, run, cols, pair, pair_j, acc)
             first += 1
             continue
         last = first + 1
         while last < hi and near_start[last + 1] - near_start[first] <= BATCH:
             last += 1
-        m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair)
+        m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair, pair_j)
         contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
-        scatter_rows(first, last, m, g, p, run, cols, pair, acc)
+        scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc)
         first = last
 
 
 @kernel(inline="always")
-def gather_pairs(q0, q1, g, p, run, cols, pair):
+def gather_pairs(q0, q1, g, p, run, cols, pair, pair_j):
     """Near pairs q0..q1-1 (p.near) into the columns, the ones that touch kept; returns how
     many. One flat loop over the pairs (the row of each from p.near_row): a loop over rows
     around it would end at a place that changes from row to row, a branch mispredicted about
@@ -164,16 +166,16 @@ def gather_pairs(q0, q1, g, p, run, cols, pair):
         cols[ARM_I, m] = ai
         cols[ARM_J, m] = aj
         pair[m] = k
+        pair_j[m] = j
         m += 1 if touch else 0
     return m
 
 
 @kernel(inline="always")
-def scatter_rows(first, last, m, g, p, run, cols, pair, acc):
+def scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc):
     """The forces of rows first..last-1 (the m contacts in the columns, in row order) onto both
     grains."""
     pair_xi = p.xi
-    partner = p.partner
     row_start = p.row_start
     q = 0
     for i in range(first, last):
@@ -187,7 +189,7 @@ def scatter_rows(first, last, m, g, p, run, cols, pair, acc):
         end = row_start[i + 1]
         while q < m and pair[q] < end:
             k = pair[q]
-            j = partner[k]
+            j = pair_j[q]     # (from the gather: no load of partner[k] waiting on k)
             fx = cols[FX, q]
             fy = cols[FY, q]
             fz = cols[FZ, q]
