@@ -2,7 +2,7 @@
 machine's slow spells cannot bias (both versions live through the same spell).
 
     python benchmarks/paired.py --base HEAD~1 [--new WORKTREE] [--rounds 3] [--skin 0.1]
-                                [--threads 1]
+                                [--threads 1] [--turns]
 
 Checks `--base` out into a temporary git worktree (`--new` defaults to this working tree), fills
 the standard benchmark bed once, and in each round runs the serial settled-bed benchmark of both
@@ -11,6 +11,9 @@ every round's best-of-3 rate and the ratio new / base per pair, then the mean ra
 95% t interval over pairs and whether it resolves a change. Needs two cores and `taskset`.
 With --threads 2 each version runs alone on both cores with two threads, the two taking turns
 (base then new, then new then base, in each round): a pair is two runs back to back.
+--turns does the same serially: each version alone on core 0, the other core idle. Use it where
+the machine's two CPUs share one core (benchmarks/second_cpu.py gains well below 2 there): side
+by side, each version then runs on half a core, at a pace set by what the other one does.
 """
 from __future__ import annotations
 
@@ -73,6 +76,8 @@ def main() -> None:
     ap.add_argument("--skin", type=float, default=0.1, help="neighbour skin in grain diameters")
     ap.add_argument("--threads", type=int, default=1, choices=(1, 2),
                     help="1: both versions at once, one core each; 2: in turn, two threads each")
+    ap.add_argument("--turns", action="store_true",
+                    help="serially too, the versions in turn, each alone (not side by side)")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.one:
@@ -89,7 +94,7 @@ def main() -> None:
                 rate(launch(srcs[name], 0, bed, a.skin))
             rows = []
             for _ in range(a.rounds):
-                if a.threads == 1:
+                if a.threads == 1 and not a.turns:
                     for cores in ((0, 1), (1, 0)):
                         procs = {n: launch(srcs[n], c, bed, a.skin) for n, c in zip(srcs, cores)}
                         r = {n: rate(p) for n, p in procs.items()}
