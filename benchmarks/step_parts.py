@@ -16,7 +16,8 @@ a list pair's share and of a grain-wall candidate (the last two: the ratio that
 silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a split come in.
 --law-asm prints instead what the vectorised contact law (silostudy.dem.columns.contact_law,
 alike grains, no energy books) compiles to on this machine: its vector instructions, square
-roots and divisions, counted in Numba's assembly.
+roots and divisions on 256-bit (ymm, AVX2) and 512-bit (zmm, AVX-512) registers, counted in
+Numba's assembly.
 --blocks times instead each of two threads' blocks of rows alone (their grain-grain and
 grain-wall passes, one thread), the rows split by pairs alone and by work (stepper.row_costs),
 and then the blocks split by work side by side on two threads against each alone, in wall-clock
@@ -210,9 +211,11 @@ def law_asm() -> dict:
     law(4, Contact.from_moduli(2.7e7, 1e7, -0.03, 0.5), 1e-3, 1e-4, 1e-5, False,
         np.ones((columns.COLUMNS, columns.BATCH)))
     asm = law.inspect_asm(law.signatures[0]).splitlines()
-    count = {name: sum(1 for line in asm if re.search(pat, line)) for name, pat in {
-        "ymm instructions": r"%ymm", "vsqrtpd ymm": r"vsqrtpd\s.*%ymm",
-        "vdivpd ymm": r"vdivpd\s.*%ymm", "vfmadd/vfmsub pd": r"vf(n)?m(add|sub)\w*pd"}.items()}
+    pats = {"vfmadd/vfmsub pd": r"vf(n)?m(add|sub)\w*pd"}
+    for reg in ("ymm", "zmm"):      # AVX2's 256-bit registers, AVX-512's 512-bit ones
+        pats.update({f"{reg} instructions": rf"%{reg}", f"vsqrtpd {reg}": rf"vsqrtpd\s.*%{reg}",
+                     f"vdivpd {reg}": rf"vdivpd\s.*%{reg}"})
+    count = {name: sum(1 for line in asm if re.search(pat, line)) for name, pat in pats.items()}
     count["vector bodies"] = len(re.findall(r"^vector\.body[0-9]*:",
                                             law.inspect_llvm(law.signatures[0]), flags=re.M))
     return count
