@@ -1,0 +1,135 @@
+"""One kernel of two versions in one process, in alternating rounds: an A/B finer than paired.py.
+
+    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass [--rounds 30] [--calls 400]
+                                   [--threads 1]
+
+Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows)
+or `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) as it was at
+--base (git show) beside this tree's, both compiled here against this tree's other modules
+(so the base's file must fit them: an A/B of a commit that changed only that file), and times
+them on the same state of the standard benchmark bed (settled, 4000 grains), taking turns
+within each round, the order swapped from round to round. Checks first that both give the
+same results bit for bit (the pass: forces, torques and springs; the build: the list). Prints
+each version's median microseconds and the mean ratio base / new over rounds with its 95% t
+interval. The two versions live through the same spells of the machine, in one process and on
+one core: the interval resolves a few per cent where paired.py's whole steps do not (session 15,
+30 rounds of 400 calls: +-2-4% on the pass; 15 rounds of 50 calls gave +-7%).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from silostudy.bench import bench_bed, bench_engine, bench_study
+from silostudy.dem import neighbours, pairs
+from silostudy.reduce.intervals import replicate_interval
+from silostudy.silo.config import study_from_dict
+
+ROOT = Path(__file__).resolve().parents[1]
+MODULES = {"pass": pairs, "build": neighbours}
+
+
+def base_module(rev: str, module, folder: Path):
+    """`module`'s source file as it was at `rev`, imported as a sibling in silostudy.dem."""
+    rel = Path(module.__file__).resolve().relative_to(ROOT)
+    path = folder / rel.name
+    path.write_text(subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:{rel}"], check=True,
+                                   capture_output=True, text=True).stdout)
+    name = f"silostudy.dem._base_{rel.stem}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def loops(kernel: str, mod):
+    """A compiled loop of `reps` calls of the module's kernel (no Python call in between)."""
+    if kernel == "build":
+        build = mod.build_pairs
+
+        @numba.njit
+        def loop(reps, pos, radius, skin, cell_of, cell_start, dims):
+            for _ in range(reps):
+                build(pos, radius, skin, cell_of, cell_start, dims)
+        return loop
+    block = mod.pair_block
+
+    @numba.njit
+    def loop(reps, g, p, c, run, acc):
+        for _ in range(reps):
+            block(0, g.pos.shape[0], g, p, c, run, acc)
+    return loop
+
+
+def arguments(kernel: str, e) -> tuple:
+    g, p, _ = e.bundles()
+    if kernel == "build":
+        cell = 2.0 * float(g.radius.max()) + e.skin
+        _order, cell_of, cell_start, _origin, dims = neighbours.cell_sort(g.pos, cell)
+        return g.pos, g.radius, e.skin, cell_of, cell_start, dims
+    return g, p, e.contact, e.consts, np.zeros((e.n, 6))
+
+
+def results(kernel: str, mod, args: tuple) -> list[np.ndarray]:
+    """What one call gives (the pass: from the same springs and a zero accumulator)."""
+    if kernel == "build":
+        return list(mod.build_pairs(*args))
+    g, p, c, run, acc = args
+    xi0 = p.xi.copy()
+    acc[:] = 0.0
+    mod.pair_block(0, g.pos.shape[0], g, p, c, run, acc)
+    out = [acc.copy(), p.xi.copy()]
+    p.xi[:] = xi0
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--base", required=True, help="git revision of the base version")
+    ap.add_argument("--kernel", choices=sorted(MODULES), default="pass")
+    ap.add_argument("--rounds", type=int, default=30)
+    ap.add_argument("--calls", type=int, default=400,
+                    help="calls timed together in a round (~0.1 s of the pass)")
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
+    a = ap.parse_args()
+    numba.set_num_threads(a.threads)
+    study = study_from_dict(bench_study(4000))
+    e = bench_engine(study, bench_bed(study, a.bed))
+    e.run(300)
+    with tempfile.TemporaryDirectory() as tmp:
+        versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp)),
+                    "new": MODULES[a.kernel]}
+        args = arguments(a.kernel, e)
+        identical = all(np.array_equal(x, y) for x, y in zip(
+            results(a.kernel, versions["base"], args), results(a.kernel, versions["new"], args)))
+        runs = {k: loops(a.kernel, m) for k, m in versions.items()}
+        for run in runs.values():
+            run(1, *args)                               # compile
+        times: dict[str, list[float]] = {k: [] for k in runs}
+        for r in range(a.rounds):
+            for k in (("base", "new") if r % 2 == 0 else ("new", "base")):
+                t = time.perf_counter()
+                runs[k](a.calls, *args)
+                times[k].append((time.perf_counter() - t) / a.calls * 1e6)
+    est = replicate_interval(np.array(times["base"]) / np.array(times["new"]))
+    print(json.dumps({"kernel": a.kernel, "base": a.base, "threads": a.threads,
+                      "rounds": a.rounds, "identical": bool(identical),
+                      "base_median_us": float(np.median(times["base"])),
+                      "new_median_us": float(np.median(times["new"])),
+                      "base_over_new": est.value, "base_over_new_ci95": est.half_width,
+                      "resolved": bool(abs(est.value - 1.0) > est.half_width)}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
