@@ -79,24 +79,21 @@ def pair_block(lo, hi, g, p, c, run, acc):
     pair = np.empty(BATCH, dtype=np.uint32)
     pair_j = np.empty(BATCH, dtype=np.uint32)
     first = lo
-    while first < hi:
-        row_end = near_start[first + 1]
-        if row_end - near_start[first] > BATCH:
-            # a row with more near pairs than a batch holds (very unlike radii): in chunks, each
-            # chunk's sums added to grain i in turn (round-off apart, the same forces)
-            for q0 in range(near_start[first], row_end, BATCH):
-                m = gather_pairs(q0, min(q0 + BATCH, row_end), g, p, run, cols, pair, pair_j)
-                contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
-                scatter_rows(first, first + 1, m, g, p, run, cols, pair, pair_j, acc)
-            first += 1
-            continue
-        last = first + 1
-        while last < hi and near_start[last + 1] - near_start[first] <= BATCH:
-            last += 1
-        m = gather_pairs(near_start[first], near_start[last], g, p, run, cols, pair, pair_j)
+    q0 = near_start[lo]          # the batch's first near pair (inside row `first` only when a
+    while first < hi:            # row longer than a batch goes in chunks)
+        if near_start[first + 1] - q0 > BATCH:
+            # the rest of row `first` does not fit (very unlike radii): its next BATCH pairs,
+            # their sums added to grain i chunk by chunk (round-off apart, the same forces)
+            q1, end, last = q0 + BATCH, first + 1, first
+        else:
+            last = first + 1
+            while last < hi and near_start[last + 1] - q0 <= BATCH:
+                last += 1
+            q1, end = near_start[last], last
+        m = gather_pairs(q0, q1, g, p, run, cols, pair, pair_j)
         contact_law(m, c, run.mono_r_eff, run.mono_m_eff, run.dt, run.track, cols)
-        scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc)
-        first = last
+        scatter_rows(first, end, m, g, p, run, cols, pair, pair_j, acc)
+        first, q0 = last, q1
 
 
 @kernel(inline="always")
