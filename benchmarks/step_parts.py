@@ -9,7 +9,8 @@ compare_liggghts.py (orifice open, bottom turning, sink below) after 3000 steps 
 another process on the core does not count): the grain-grain pass alone (pair_block over all
 rows), the grain-wall pass alone (wall_block over all rows), the whole force pass (pairs, the sum
 of the accumulators per grain, walls, gravity), the same without walls, the drift (as most
-steps make it, and as it is when it also tests the build's half skin), the split of the list
+steps make it, and with the test of the list that follows it on the steps the last split
+asked for: silostudy.dem.neighbours.list_outdated), the split of the list
 into near pairs (silostudy.dem.pairs.split_near), and whole steps (with their list rebuilds and
 splits). Prints microseconds per step and nanoseconds per contact, the cost of a near pair, of
 a list pair's share and of a grain-wall candidate (the last two: the ratio that
@@ -40,8 +41,9 @@ import numpy as np
 from numba import njit, prange
 
 from silostudy.bench import SCENES, bench_bed, bench_engine, bench_study
-from silostudy.dem.integrate import drift
 from silostudy.dem.columns import BATCH, COLUMNS, contact_law
+from silostudy.dem.integrate import drift
+from silostudy.dem.neighbours import list_outdated
 from silostudy.dem.pairs import gather_pairs, pair_block, scatter_rows, split_near
 from silostudy.dem.stepper import block_first_row, compute_forces
 from silostudy.dem.walls import wall_block
@@ -178,13 +180,14 @@ def forces_loop(reps, g, p, walls, c, run, work):
 
 @njit(parallel=True)
 def drift_loop(reps, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia,
-               pos_build, pos_split, check):
+               pos_build, pos_split, wall_room, check):
     moved = 0
     for _ in range(reps):
         for i in prange(pos.shape[0]):     # dt = 0: the same work, the grains stay put
-            a, b = drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                         inv_inertia, pos_build, 1.0, pos_split, 1.0, check)
-            moved += a + b
+            moved += drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                           inv_inertia, pos_split, 1.0)
+        if check:
+            moved += list_outdated(pos, pos_build, wall_room, 1.0, 0.0)[0]
     return moved
 
 
@@ -270,10 +273,11 @@ def main() -> None:
         "force pass": lambda r: forces_loop(r, g, p, e.w, c, run, work),
         "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, e.w, c, run, work),
         "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque,
-                                      g.inv_mass, g.inv_inertia, pos_build, pos_split, False),
+                                      g.inv_mass, g.inv_inertia, pos_build, pos_split,
+                                      work.wall_room, False),
         "drift checking the build": lambda r: drift_loop(
             r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque, g.inv_mass,
-            g.inv_inertia, pos_build, pos_split, True),
+            g.inv_inertia, pos_build, pos_split, work.wall_room, True),
         "split into near pairs": lambda r: split_loop(r, g, p, run, work),
     }
     out = {"particles": e.n, "contacts": contacts,

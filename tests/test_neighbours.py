@@ -62,3 +62,100 @@ def test_reordered_is_fancy_indexing_for_every_shape_a_grain_array_has():
         out = reordered(a, order)
         assert out.dtype == a.dtype and out.flags.c_contiguous
         np.testing.assert_array_equal(out, a[order])
+
+
+def test_a_list_said_current_misses_no_contact(rng):
+    """neighbours.list_outdated against the definitions, in a silo with an orifice: over random
+    displacements since the build (grains carried alike, scattered, a few shot far), and over
+    attacks (a pair left out of the list, or a grain and a wall it is not marked near, moved
+    straight at each other by 5% less or more than their gap), whenever it says the list is
+    current, every touching pair is in the list and no grain touches a wall that walls_near
+    left unmarked; whenever it says the list stays current for half a shell more, it says so
+    itself, and rightly, after every grain moves that much further (at random, the attacked ones
+    straight on). It lets lists live that the usual test (no grain moved half the skin) would
+    rebuild."""
+    from silostudy.dem.neighbours import list_outdated
+    from silostudy.dem.walls import wall_closest, walls_near
+    from silostudy.silo.geometry import silo_walls
+
+    n, rc, r, skin, pad = 500, 0.012, 1e-3, 4e-4, 5e-5
+    limit2 = (0.5 * skin) ** 2
+    walls = silo_walls(rc, 0.008).arrays()
+    # most grains two skins or more from the walls (the hole's rim too), ten within a skin of
+    # the lateral wall
+    rho = (rc - r - 2 * skin) * np.sqrt(rng.uniform(0, 1, n))
+    z = rng.uniform(r + 2 * skin, 0.02, n)
+    below = rng.uniform(0, 1, n) < 0.1
+    rho[below] *= (0.004 - r - 2 * skin) / rc
+    z[below] = rng.uniform(-0.004, -r - 2 * skin, below.sum())
+    rho[:10] = rc - r - rng.uniform(0.5, 1.0, 10) * skin
+    phi = rng.uniform(0, 2 * np.pi, n)
+    pos_build = np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])
+    # and a pair along x, 1.02 skins apart: attacked along an axis, where the box is tightest
+    pos_build[10], pos_build[11] = (0.0, 0.0, 0.01), (2 * r + 1.02 * skin, 0.0, 0.01)
+    radius = np.full(n, r)
+    listed, _, _ = list_pairs(pos_build, radius, skin)
+    near, room = np.zeros(n, dtype=np.int64), np.empty(n)
+    walls_near(pos_build, radius, 0.5 * skin, walls, np.zeros((n, 2, 3)), np.zeros((0, 2, 3)),
+               near, room)
+    assert np.all(room >= 0.5 * skin * (1 - 1e-12)) and (room < skin).sum() == 10
+    outward = np.column_stack([np.cos(phi), np.sin(phi), np.zeros(n)])   # toward the lateral wall
+    dist = np.linalg.norm(pos_build[:, None] - pos_build[None], axis=2) - 2 * r
+    left_out = [(i, j) for i, j in zip(*np.nonzero(np.triu(dist < 1.5 * skin, 1)))
+                if (i, j) not in listed]
+    assert len(left_out) > 20 and (10, 11) in left_out
+
+    def missed(pos):
+        """Touching pairs left out of the list, and grains touching an unmarked wall."""
+        count = len(brute_force_pairs(pos, radius, 0.0) - listed)
+        for i in range(n):
+            for w in range(2):
+                if not near[i] >> w & 1:
+                    cx, cy, cz, _ = wall_closest(walls, w, *pos[i])
+                    count += np.linalg.norm(pos[i] - (cx, cy, cz)) < r
+        return count
+
+    kept_longer = attacks_caught = soon_checked = 0
+    for trial in range(300):
+        carried = rng.normal(scale=rng.choice([0.0, 0.4 * skin, 0.4 * skin]), size=3)
+        moved = carried + rng.normal(scale=rng.choice([0.02, 0.05, 0.2]) * skin, size=(n, 3))
+        moved[:10] -= carried * rng.uniform(0.5, 1)      # the flow slower near the wall
+        shot = rng.integers(0, rng.choice([10, n]), rng.integers(0, 4))
+        moved[shot] += rng.normal(scale=skin, size=(len(shot), 3))
+        straight = np.zeros((n, 3))      # how the attacked grains go on, half a shell more
+        attack, later = trial % 4, rng.choice([0.0, 2 * pad])     # 0: no attack
+        over = rng.choice([0.95, 1.05])
+        if attack:                       # the rest nearly still: the attack sets the bounds
+            carried = np.zeros(3)
+            moved = rng.normal(scale=1e-3 * skin, size=(n, 3))
+        if attack in (1, 2):              # a pair left out, straight at each other
+            i, j = left_out[rng.integers(len(left_out))] if attack == 1 else (10, 11)
+            u = (pos_build[j] - pos_build[i]) / np.linalg.norm(pos_build[j] - pos_build[i])
+            share = rng.choice([0.5, rng.uniform(0, 1)])
+            reach = (dist[i, j] - later) * over
+            moved[i], moved[j] = carried + share * reach * u, carried - (1 - share) * reach * u
+            straight[i], straight[j] = 0.5 * later * u, -0.5 * later * u
+        elif attack == 3:                 # a grain near the lateral wall, straight at it
+            alike = rng.uniform() < 0.5   # with the whole bed: then only the wall can stop it
+            k = np.argmin(room) if alike else rng.integers(10)
+            moved[k] = (room[k] - 0.5 * later) * over * outward[k]
+            straight[k] = 0.5 * later * outward[k]
+            if alike:
+                moved[:] = moved[k]
+        pos = pos_build + moved
+        now, soon = list_outdated(pos, pos_build, room, limit2, pad)
+        if attack and over > 1 and not later:
+            attacks_caught += bool(now) and missed(pos) > 0
+        if now:
+            continue
+        assert missed(pos) == 0, trial
+        kept_longer += np.linalg.norm(moved, axis=1).max() > 0.5 * skin
+        if not soon:
+            step = rng.normal(size=(n, 3))
+            step *= pad * rng.uniform(0, 1, (n, 1)) / np.linalg.norm(step, axis=1)[:, None]
+            step[np.any(straight != 0, axis=1)] = 0.0
+            assert list_outdated(pos + step + straight, pos_build, room, limit2, pad)[0] == 0
+            assert missed(pos + step + straight) == 0, trial
+            soon_checked += 1
+    assert kept_longer > 8 and attacks_caught > 20 and soon_checked > 10, (
+        kept_longer, attacks_caught, soon_checked)

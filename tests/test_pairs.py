@@ -149,9 +149,10 @@ def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
     """pairs.split_near on a squeezed scene: the near pairs are those with gap < the shell, in
     list order, with their rows and partners; every other pair's spring is zeroed and its
     overlap marked apart, the near ones' kept; the force pass over the near pairs then gives
-    what a row-by-row loop over the whole list gives. It also says when the drift must check
-    the build (a grain within half the shell of half the skin) and counts the grains already
-    beyond half the skin."""
+    what a row-by-row loop over the whole list gives. It also says whether the list is
+    outdated now and whether the drift must check it before the next split (cases worked by
+    hand from neighbours.list_outdated: two grains' displacements since the build apart by the
+    skin, or one grain's by its room to the walls; half the shell more before the next split)."""
     from silostudy.dem.state import Work
     g, p = scene(rng)
     c = contact(material(e=0.5, mu=0.3))
@@ -166,15 +167,32 @@ def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
     near = gap < shell
     assert 0.3 < near.mean() < 0.9 and (gap[near] > 0).any()      # near pairs apart, too
     n = len(g.radius)
-    for moved, beyond, check in ((0.0, 0, 0), (0.7 * half_skin, 0, 0), (0.8 * half_skin, 0, 1),
-                                 (1.1 * half_skin, 1, 1)):
+    h = half_skin      # the shell is h / 2: a grain may move h / 4 before the next split
+    one, two, alike = np.zeros((n, 3)), np.zeros((n, 3)), np.full((n, 3), 3.0 * h)
+    one[7, 2] = 1.0
+    two[7, 2], two[9, 2] = 1.0, -1.0
+    cases = (   # displacements since the build, grain 7's room to the walls, (now, soon)
+        (0.0 * one, np.inf, 0, 0),
+        (0.7 * h * one, np.inf, 0, 0),
+        (0.5 * h * one, np.inf, 0, 0),
+        (1.1 * h * one, np.inf, 0, 1),        # beyond half the skin, but from grains at rest
+        (1.9 * h * one, np.inf, 0, 1),
+        (1.1 * h * two, np.inf, 1, 1),        # two grains moved apart by 1.1 skins
+        (0.9 * h * two, np.inf, 0, 1),
+        (0.6 * h * two, np.inf, 0, 0),
+        (alike, np.inf, 0, 0),                # the whole bed moved 2.6 skins alike
+        (0.5 * h * one, 0.4 * h, 1, 1),       # a wall within grain 7's reach
+        (0.5 * h * one, 0.7 * h, 0, 1),       # and within it with a quarter h more
+        (0.5 * h * one, 0.8 * h, 0, 0))
+    for moved, room, outdated, check in cases:
         p.xi[:], p.half[:] = xi0, half0
-        pos_build = g.pos.copy()
-        pos_build[7, 2] -= moved
+        pos_build = g.pos - moved
+        wall_room = np.full(n, np.inf)
+        wall_room[7] = room
         work = Work(np.zeros((1, n, 6)), np.zeros((n, 8)), pos_build, np.zeros((n, 3)),
-                    np.full(1, 7, dtype=np.int64))
-        assert pairs.split_near(g, p, run, work) == beyond
-        assert work.check_build[0] == check
+                    np.full(1, 7, dtype=np.int64), wall_room)
+        assert pairs.split_near(g, p, run, work) == outdated, (moved.max(), room)
+        assert work.check_build[0] == check, (moved.max(), room)
         m = p.near_start[-1]
         np.testing.assert_array_equal(p.near[:m], np.nonzero(near)[0])
         np.testing.assert_array_equal(p.near_row[:m], rows[near])

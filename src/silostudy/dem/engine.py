@@ -174,10 +174,11 @@ class Engine:
         """Which walls each grain may touch before the next build (clears the other springs)."""
         g = self.g
         self.wall_near = np.zeros(self.n, dtype=np.int64)
+        self.wall_room = np.empty(self.n)
         if len(self.walls) > 62:
             raise ValueError(f"{len(self.walls)} walls: at most 62 (one bit each in wall_near)")
         walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.w, g["wall_xi"],
-                   g["wall_force"], self.wall_near)
+                   g["wall_force"], self.wall_near, self.wall_room)
         # the threads' blocks follow the rows' work, which changes with the list or the walls near
         # (every change of either ends here)
         self.cost_start = row_costs(self.row_start, self.wall_near)
@@ -210,8 +211,10 @@ class Engine:
         work = self.__dict__.get("_work")
         if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
             work = Work(np.zeros((blocks, self.n, 6)), np.zeros((self.n, WALL_SUMS)),
-                        self.pos_build, self.pos_split, np.ones(1, dtype=np.int64))
-        self._work = work._replace(pos_build=self.pos_build, pos_split=self.pos_split)
+                        self.pos_build, self.pos_split, np.ones(1, dtype=np.int64),
+                        self.wall_room)
+        self._work = work._replace(pos_build=self.pos_build, pos_split=self.pos_split,
+                                   wall_room=self.wall_room)
         return grains, pairs, self._work
 
     def _forces(self) -> None:

@@ -20,16 +20,13 @@ from .jit import kernel
 
 
 @kernel(inline="always")
-def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia, pos_build,
-          limit2, pos_split, near_limit2, check_build):
-    """Advance grain i by one drift; returns (1 when it moved more than sqrt(limit2) since the
-    list build, else 0; 1 when it moved more than sqrt(near_limit2) since the split into near
-    pairs, else 0). The first is checked only with check_build (without, the caller knows that
-    no grain can have moved that far: 0). (Arrays, not the grain bundle: it is inlined into a
+def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia, pos_split,
+          near_limit2):
+    """Advance grain i by one drift; returns 1 when it moved more than sqrt(near_limit2) since
+    the split into near pairs, else 0. (Arrays, not the grain bundle: it is inlined into a
     prange loop, see dem.stepper.)"""
     h = 0.5 * dt * inv_mass[i]
     hi = dt * inv_inertia[i]
-    moved = 0.0
     shifted = 0.0
     for k in range(3):
         a = h * force[i, k]
@@ -41,12 +38,9 @@ def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_ine
         w = omega[i, k] + hi * torque[i, k]
         omega[i, k] = w
         wpred[i, k] = w + 0.5 * hi * torque[i, k]
-        if check_build:
-            d = x - pos_build[i, k]
-            moved += d * d
         s = x - pos_split[i, k]
         shifted += s * s
-    return (1 if moved > limit2 else 0), (1 if shifted > near_limit2 else 0)
+    return 1 if shifted > near_limit2 else 0
 
 
 @kernel()

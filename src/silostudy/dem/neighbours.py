@@ -5,6 +5,8 @@ Tangential springs live in arrays aligned with the list and are carried over at 
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import prange
 
@@ -68,6 +70,65 @@ def cell_sort(pos, cell_size):
     for a in range(n):
         cell_of_sorted[a] = cell[order[a]]
     return order, cell_of_sorted, cell_start, origin, dims
+
+
+@kernel()
+def list_outdated(pos, pos_build, wall_room, limit2, pad):
+    """Whether the list built at pos_build may miss a contact: (now, soon), 1 or 0 each: at the
+    positions pos, and at any positions within `pad` (m) of them, grain by grain (soon = 0
+    promises now = 0 there: the rebuilds fall where `now` first says 1, however often it is
+    asked). limit2 is (half the skin)^2 (Run.limit2).
+
+    A pair left out of the list was at least a skin apart at the build, so it touches only once
+    |d_i - d_j| >= skin, d the grains' displacements since the build. For any point c,
+    |d_i - d_j| <= |d_i - c| + |d_j - c| <= 2 max_k |d_k - c|: with c = 0 the usual test (some
+    grain moved half the skin); with c the centre of the box that holds every d, a test that a
+    flow carrying many grains alike (the jet below an orifice) passes for longer: it moves the
+    displacements' cloud more than it widens it. A grain reaches a wall not marked near it only
+    once |d_i| >= wall_room[i] (silostudy.dem.walls.walls_near).
+
+    Within `pad` more, max |d - 0| grows by at most pad, and max |d - c| by pad plus the shift of
+    the box's centre (at most pad along each axis: sqrt(3) pad)."""
+    n = pos.shape[0]
+    lo0 = lo1 = lo2 = np.inf
+    hi0 = hi1 = hi2 = -np.inf
+    far2 = 0.0
+    wall_now = 0
+    wall_soon = 0
+    for i in range(n):
+        d0 = pos[i, 0] - pos_build[i, 0]
+        d1 = pos[i, 1] - pos_build[i, 1]
+        d2 = pos[i, 2] - pos_build[i, 2]
+        lo0 = min(lo0, d0)
+        hi0 = max(hi0, d0)
+        lo1 = min(lo1, d1)
+        hi1 = max(hi1, d1)
+        lo2 = min(lo2, d2)
+        hi2 = max(hi2, d2)
+        moved2 = d0 * d0 + d1 * d1 + d2 * d2
+        far2 = max(far2, moved2)
+        room = wall_room[i]
+        wall_now |= 1 if moved2 >= room * room else 0
+        room -= pad * (1.0 + 1e-6)       # (a margin for the rounding: see `limit` below)
+        wall_soon |= 1 if room <= 0.0 or moved2 >= room * room else 0
+    c0 = 0.5 * (lo0 + hi0)
+    c1 = 0.5 * (lo1 + hi1)
+    c2 = 0.5 * (lo2 + hi2)
+    spread2 = 0.0
+    for i in range(n):
+        e0 = pos[i, 0] - pos_build[i, 0] - c0
+        e1 = pos[i, 1] - pos_build[i, 1] - c1
+        e2 = pos[i, 2] - pos_build[i, 2] - c2
+        spread2 = max(spread2, e0 * e0 + e1 * e1 + e2 * e2)
+    far = math.sqrt(far2)
+    spread = math.sqrt(spread2)
+    skin = 2.0 * math.sqrt(limit2)
+    # the factors cover the rounding of the displacements and of the build's own test; soon's
+    # is wider, so that its promise holds through the rounding of `now` at the later positions
+    now = 1 if wall_now or 2.0 * min(far, spread) >= skin * (1.0 - 1e-9) else 0
+    soon_reach = 2.0 * min(far + pad, spread + (1.0 + math.sqrt(3.0)) * pad)
+    soon = 1 if wall_soon or soon_reach >= skin * (1.0 - 1e-6) else 0
+    return now, soon
 
 
 @kernel(inline="always")

@@ -62,6 +62,7 @@ from .columns import (ARM_I, ARM_J, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EF
                       contact_law)
 from .contact import elastic_energy
 from .jit import kernel
+from .neighbours import list_outdated
 
 
 @kernel()
@@ -235,12 +236,10 @@ def scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc):
 def split_near(g, p, run, work):
     """The near pairs of the list (p.near, p.near_start): those whose gap is below
     run.near_shell at the current positions, kept in list order; the positions go to
-    work.pos_split. Sets work.check_build[0] to 1 when some grain may move more than half the
-    skin from work.pos_build before the next split (the drift checks it then, and only then):
-    when the farthest grain from its build position, plus half the shell, is not safely below
-    half the skin. Returns how many grains have moved more than half the skin since the build
-    (the drift's own test, at the same positions: the step that splits may be one that the
-    drift did not check).
+    work.pos_split. Sets work.check_build[0] to 1 when the list may be outdated before the next
+    split, while every grain stays within half the shell of where it is now (the drift checks
+    it then, and only then; silostudy.dem.neighbours.list_outdated). Returns 1 when the list is
+    outdated now (the step that splits may be one that the drift did not check), else 0.
 
     Until some grain has moved more than half the shell from pos_split (the drift counts them),
     no other pair of the list can touch, so the force pass visits the near pairs only. A pair
@@ -260,10 +259,7 @@ def split_near(g, p, run, work):
     store = run.store
     shell = run.near_shell
     pos_split = work.pos_split
-    pos_build = work.pos_build
     n = pos.shape[0]
-    far2 = 0.0
-    beyond = 0
     m = 0
     for i in range(n):
         near_start[i] = m
@@ -284,18 +280,12 @@ def split_near(g, p, run, work):
                 pair_xi[k, 2] = 0.0
                 if store:
                     half[k] = -1.0
-        moved2 = 0.0
         for d in range(3):
             pos_split[i, d] = pos[i, d]
-            e = pos[i, d] - pos_build[i, d]
-            moved2 += e * e
-        far2 = max(far2, moved2)
-        beyond += 1 if moved2 > run.limit2 else 0
     near_start[n] = m
-    # |x - x_build| <= |x - x_split| + |x_split - x_build|; the factor covers the rounding
-    reach = math.sqrt(far2) + 0.5 * shell
-    work.check_build[0] = 1 if not reach * reach * (1.0 + 1e-9) < run.limit2 else 0
-    return beyond
+    now, soon = list_outdated(pos, work.pos_build, work.wall_room, run.limit2, 0.5 * shell)
+    work.check_build[0] = soon
+    return now
 
 
 @kernel()

@@ -67,7 +67,8 @@ class Run(NamedTuple):
     gx: float                # gravity (m/s^2)
     gy: float
     gz: float
-    limit2: float            # (half the skin)^2, m^2: a grain that moved more asks a rebuild
+    limit2: float            # (half the skin)^2, m^2: once a grain moved more since the build,
+    #                          the list may be outdated (silostudy.dem.neighbours.list_outdated)
     near_shell: float        # m: a pair of the list is near when its gap is below this
     near_limit2: float       # (near_shell / 2)^2, m^2: a grain that moved more since the last
     #                          split asks a new split of the list into near pairs
@@ -84,5 +85,7 @@ class Work(NamedTuple):
     wall_acc: np.ndarray     # (n, walls.WALL_SUMS): each grain's wall force, torque, dissipation
     pos_build: np.ndarray    # (n, 3) m: positions at the last list build
     pos_split: np.ndarray    # (n, 3) m: positions at the last split into near pairs
-    check_build: np.ndarray  # (1,) int64: 1 while a grain may move half the skin from pos_build
-    #                          before the next split (silostudy.dem.pairs.split_near)
+    check_build: np.ndarray  # (1,) int64: 1 while the list may be outdated before the next
+    #                          split (silostudy.dem.pairs.split_near)
+    wall_room: np.ndarray    # (n,) m: how far each grain may move from pos_build before it could
+    #                          touch a wall not marked near it (silostudy.dem.walls.walls_near)

@@ -1,12 +1,14 @@
 """The fused step loop (Numba, parallel over grains): drift, forces, kick, for many steps per call.
 
-`advance` returns early, after a drift, as soon as some grain has moved more than half the skin
-since the last neighbour-list build; the caller rebuilds the list and calls again with
-`start_mid=True`, which finishes that step (forces and kick) before going on. So a run is the same
-sequence of operations however it is cut into calls (the basis of bit-identical resume).
-When a grain has moved more than half the near shell since the last split of the list into near
-pairs (silostudy.dem.pairs.split_near), it splits the list again before the forces; the drift
-tests the half skin only when the last split found that a grain might reach it before the next
+`advance` returns early, after a drift, as soon as the neighbour list may miss a contact
+(silostudy.dem.neighbours.list_outdated: the grains' displacements since the build, each against
+its room to the walls, and any two against each other: once some grain has moved more than half
+the skin, the box that holds all of them is asked too); the caller rebuilds the list and calls
+again with `start_mid=True`, which finishes that step (forces and kick) before going on. So a run
+is the same sequence of operations however it is cut into calls (the basis of bit-identical
+resume). When a grain has moved more than half the near shell since the last split of the list
+into near pairs (silostudy.dem.pairs.split_near), it splits the list again before the forces; the
+drift tests the list only when the last split found that it might be outdated before the next
 (the split itself tests the step it is made at). Where the splits fall changes nothing but the
 work: a run is bit-identical to one that visits every pair of the list.
 
@@ -24,6 +26,7 @@ from numba import prange
 
 from .integrate import drift, rotate_quaternions
 from .jit import kernel
+from .neighbours import list_outdated
 from .pairs import pair_block, split_near
 from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
                     wall_block)
@@ -144,6 +147,7 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
     force, torque, inv_mass, inv_inertia = g.force, g.torque, g.inv_mass, g.inv_inertia
     pos_build = work.pos_build
     pos_split = work.pos_split
+    wall_room = work.wall_room
     check_build = work.check_build
     dt = run.dt
     limit2 = run.limit2
@@ -152,22 +156,19 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
     splits = 0
     for s in range(nsteps):
         if s > 0 or not start_mid:
-            moved = 0
             shifted = 0
             check = check_build[0] != 0
             for i in prange(n):
-                a, b = drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                             inv_inertia, pos_build, limit2, pos_split, near_limit2, check)
-                moved += a
-                shifted += b
+                shifted += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                                 inv_inertia, pos_split, near_limit2)
             if g.quat.shape[0] > 0:
                 rotate_quaternions(g.quat, omega, dt)
-            if moved > 0:
+            if check and list_outdated(pos, pos_build, wall_room, limit2, 0.0)[0] != 0:
                 return done, True, splits
             if shifted > 0:
                 splits += 1
                 if split_near(g, p, run, work) > 0:
-                    return done, True, splits     # (the drift had not checked this step)
+                    return done, True, splits     # (when the last split had not asked)
         compute_forces(g, p, walls, c, run, work, run.dt)
         done += 1
     return done, False, splits

@@ -188,13 +188,17 @@ def _release(i, w, wall_xi, wall_force):
 
 
 @kernel(parallel=True)
-def walls_near(pos_build, radius, margin, walls, wall_xi, wall_force, near):
+def walls_near(pos_build, radius, margin, walls, wall_xi, wall_force, near, room):
     """At a neighbour-list build: near[i] gets bit w set when grain i is within its radius plus
-    `margin` (half the skin) of wall w. Until the next build no grain moves more than half the
-    skin, so no other grain-wall pair can touch, and those pairs' springs (and stored forces) are
-    cleared here. Walls only turn about their own axis, which leaves their shape in place."""
+    `margin` (half the skin) of wall w, and room[i] the distance (m) grain i may move before it
+    could touch a wall not so marked (at least `margin`; inf when every wall is marked): the
+    distance from a point to a surface changes no faster than the point moves. Until the next
+    build no grain moves that far (silostudy.dem.neighbours.list_outdated), so no other
+    grain-wall pair can touch, and those pairs' springs (and stored forces) are cleared here.
+    Walls only turn about their own axis, which leaves their shape in place."""
     for i in prange(pos_build.shape[0]):
         bits = 0
+        room_i = np.inf
         for w in range(walls.kind.shape[0]):
             cx, cy, cz, valid = wall_closest(walls, w, pos_build[i, 0], pos_build[i, 1],
                                              pos_build[i, 2])
@@ -202,11 +206,14 @@ def walls_near(pos_build, radius, margin, walls, wall_xi, wall_force, near):
             dy = pos_build[i, 1] - cy
             dz = pos_build[i, 2] - cz
             reach = radius[i] + margin
-            if not valid or dx * dx + dy * dy + dz * dz < reach * reach:
+            gap2 = dx * dx + dy * dy + dz * dz
+            if not valid or gap2 < reach * reach:
                 bits |= 1 << w
             else:
+                room_i = min(room_i, math.sqrt(gap2) - radius[i])
                 _release(i, w, wall_xi, wall_force)
         near[i] = bits
+        room[i] = room_i
 
 
 #: the grain-wall accumulator's columns (per grain, summed over its walls in wall order)
