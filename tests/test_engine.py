@@ -180,10 +180,11 @@ def test_checking_only_the_walls_a_grain_is_near_changes_nothing(rng, monkeypatc
 def test_visiting_only_the_near_pairs_changes_nothing(rng, monkeypatch):
     """Grains falling into a silo with a rotating bottom and an open orifice: the run whose force
     pass visits only the pairs near at the last split (pairs.split_near, a shell of
-    engine.NEAR_FRACTION of the skin), checking the build's half skin only when a grain may have
-    come that far, is bit-identical to one that visits every pair of the list and checks at
-    every step (a shell of twice the skin: every pair is near, and no grain leaves the shell
-    before the list is rebuilt). The same rebuilds at the same steps, the same springs."""
+    engine.NEAR_FRACTION of the skin), asking whether the list is outdated only when the last
+    split said it might be before the next, is bit-identical to one that visits every pair of
+    the list and asks at every step (a shell of twice the skin: every pair is near, and no grain
+    leaves the shell before the list is rebuilt). The same rebuilds at the same steps, the same
+    springs."""
     import silostudy.dem.engine as engine_module
     from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
 
