@@ -11,8 +11,10 @@ given per round, with a 95% t interval over rounds), so a slow spell of
 the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin); --discharge-skins the same for
-the discharge scene, whose fast grains below the orifice trigger a rebuild every ~50 steps
-(every ~20 at the studies' dt = 2e-5 s). Each round also times benchmarks/second_cpu.py (a
+the discharge scene, whose fast grains below the orifice trigger a rebuild every ~75 steps.
+Each round also times the two scenes in one process, advanced in turn in short chunks
+(discharge_over_settled_interleaved): the same spells of the machine for both, which the
+round's separate timings (discharge_over_settled_per_round) do not share. Each round also times benchmarks/second_cpu.py (a
 perfectly parallel, compute-bound loop at one and two threads) right after silostudy's two
 threads: second_cpu_gain well below 2 says the machine's two CPUs share a core or a host
 neighbour takes one, so that two-thread figures from it say little about two real cores.
@@ -87,6 +89,30 @@ def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
                   "rebuild_share": (e.rebuild_seconds - seconds0) / (time.perf_counter() - t0)}
 
 
+def discharge_over_settled_interleaved(study, filled, steps: int, develop: int = 3000,
+                                       pairs: int = 8) -> float:
+    """The discharge scene's rate per grain over the settled bed's, serially, the two engines
+    alive in one process and advanced in turn, `pairs` times `steps` // 4 steps each (the
+    discharge after `develop` steps of flow): both see the same spells of the machine, which
+    the round's separate timings do not."""
+    import numba
+    numba.set_num_threads(1)
+    settled = bench_engine(study, filled)
+    settled.run(200)
+    discharge = bench_engine(study, filled, "discharge")
+    discharge.run(develop)
+    seconds = {id(settled): 0.0, id(discharge): 0.0}
+    work = {id(settled): 0, id(discharge): 0}
+    for k in range(pairs):
+        for e in (settled, discharge) if k % 2 == 0 else (discharge, settled):
+            before, t = e.particle_steps, time.perf_counter()
+            e.run(steps // 4)
+            seconds[id(e)] += time.perf_counter() - t
+            work[id(e)] += e.particle_steps - before
+    rate = {k: work[k] / seconds[k] for k in seconds}
+    return rate[id(discharge)] / rate[id(settled)]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -128,6 +154,8 @@ def main() -> None:
                 rate, rebuilds[skin] = discharge_rate(study, filled, a.steps, 1, skin=skin)
                 keep("silostudy_discharge_serial" + ("" if skin is None else f"_skin{skin:g}"),
                      rate)
+            rounds[-1]["discharge_over_settled_interleaved"] = \
+                discharge_over_settled_interleaved(study, filled, a.steps)
             print(json.dumps(rounds[-1]), flush=True)
     lig = best["liggghts_serial"]
     ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
@@ -142,6 +170,9 @@ def main() -> None:
         est = replicate_interval([r[num] / r[den] for r in rounds])
         out[f"{k}_per_round"] = est.value
         out[f"{k}_per_round_ci95"] = est.half_width
+    est = replicate_interval([r["discharge_over_settled_interleaved"] for r in rounds])
+    out["discharge_over_settled_interleaved_per_round"] = est.value
+    out["discharge_over_settled_interleaved_per_round_ci95"] = est.half_width
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
     for skin in discharge_skins:     # per round against the settled bed at the first skin
