@@ -12,8 +12,8 @@ the machine does not favour either. The discharge scene (30 mm orifice, bottom a
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin); --discharge-skins the same for
 the discharge scene, whose fast grains below the orifice trigger a rebuild every ~75 steps.
-Each round also times the two scenes in one process, advanced in turn in short chunks
-(discharge_over_settled_interleaved): the same spells of the machine for both, which the
+Each round also times the two scenes in one process, advanced in turn in chunks of
+--steps / 8 steps, 16 each (discharge_over_settled_interleaved): the same spells of the machine for both, which the
 round's separate timings (discharge_over_settled_per_round) do not share. Each round also times benchmarks/second_cpu.py (a
 perfectly parallel, compute-bound loop at one and two threads) right after silostudy's two
 threads: second_cpu_gain well below 2 says the machine's two CPUs share a core or a host
@@ -90,9 +90,9 @@ def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
 
 
 def discharge_over_settled_interleaved(study, filled, steps: int, develop: int = 3000,
-                                       pairs: int = 8) -> float:
+                                       pairs: int = 16) -> float:
     """The discharge scene's rate per grain over the settled bed's, serially, the two engines
-    alive in one process and advanced in turn, `pairs` times `steps` // 4 steps each (the
+    alive in one process and advanced in turn, `pairs` times `steps` // 8 steps each (the
     discharge after `develop` steps of flow): both see the same spells of the machine, which
     the round's separate timings do not."""
     import numba
@@ -106,7 +106,7 @@ def discharge_over_settled_interleaved(study, filled, steps: int, develop: int =
     for k in range(pairs):
         for e in (settled, discharge) if k % 2 == 0 else (discharge, settled):
             before, t = e.particle_steps, time.perf_counter()
-            e.run(steps // 4)
+            e.run(steps // 8)
             seconds[id(e)] += time.perf_counter() - t
             work[id(e)] += e.particle_steps - before
     rate = {k: work[k] / seconds[k] for k in seconds}
