@@ -67,8 +67,8 @@ class Run(NamedTuple):
     gx: float                # gravity (m/s^2)
     gy: float
     gz: float
-    limit2: float            # (half the skin)^2, m^2: once a grain moved more since the build,
-    #                          the list may be outdated (silostudy.dem.neighbours.list_outdated)
+    limit2: float            # (half the skin)^2, m^2 (the skin of the list's test:
+    #                          silostudy.dem.neighbours.list_outdated)
     near_shell: float        # m: a pair of the list is near when its gap is below this
     near_limit2: float       # (near_shell / 2)^2, m^2: a grain that moved more since the last
     #                          split asks a new split of the list into near pairs
