@@ -2,15 +2,15 @@
 
 `advance` returns early, after a drift, as soon as the neighbour list may miss a contact
 (silostudy.dem.neighbours.list_outdated: the grains' displacements since the build, each against
-its room to the walls, and any two against each other: once some grain has moved more than half
-the skin, the box that holds all of them is asked too); the caller rebuilds the list and calls
+its room to the walls, and any two against each other); the caller rebuilds the list and calls
 again with `start_mid=True`, which finishes that step (forces and kick) before going on. So a run
 is the same sequence of operations however it is cut into calls (the basis of bit-identical
 resume). When a grain has moved more than half the near shell since the last split of the list
 into near pairs (silostudy.dem.pairs.split_near), it splits the list again before the forces; the
-drift tests the list only when the last split found that it might be outdated before the next
-(the split itself tests the step it is made at). Where the splits fall changes nothing but the
-work: a run is bit-identical to one that visits every pair of the list.
+list is tested after the drift only when the last split found that it might be outdated before
+the next (the split itself tests the step it is made at), and that finding is a promise, so the
+rebuilds fall at the same steps as if the list were tested at every step. Where the splits fall
+changes nothing but the work: a run is bit-identical to one that visits every pair of the list.
 
 Every kernel takes the bundles whole (silostudy.dem.state: g grains, p pairs, run, work;
 walls: silostudy.dem.walls.Walls; c: silostudy.dem.contact.Contact). Inside a `prange` loop,
