@@ -101,16 +101,16 @@ def discharge_over_settled_interleaved(study, filled, steps: int, develop: int =
     settled.run(200)
     discharge = bench_engine(study, filled, "discharge")
     discharge.run(develop)
-    seconds = {id(settled): 0.0, id(discharge): 0.0}
-    work = {id(settled): 0, id(discharge): 0}
+    engines = (settled, discharge)
+    seconds = [0.0, 0.0]
+    work0 = [e.particle_steps for e in engines]
     for k in range(pairs):
-        for e in (settled, discharge) if k % 2 == 0 else (discharge, settled):
-            before, t = e.particle_steps, time.perf_counter()
-            e.run(steps // 8)
-            seconds[id(e)] += time.perf_counter() - t
-            work[id(e)] += e.particle_steps - before
-    rate = {k: work[k] / seconds[k] for k in seconds}
-    return rate[id(discharge)] / rate[id(settled)]
+        for which in (0, 1) if k % 2 == 0 else (1, 0):
+            t = time.perf_counter()
+            engines[which].run(steps // 8)
+            seconds[which] += time.perf_counter() - t
+    rate = [(e.particle_steps - w) / s for e, w, s in zip(engines, work0, seconds)]
+    return rate[1] / rate[0]
 
 
 def main() -> None:
