@@ -18,6 +18,10 @@ round's separate timings (discharge_over_settled_per_round) do not share. Each r
 perfectly parallel, compute-bound loop at one and two threads) right after silostudy's two
 threads: second_cpu_gain well below 2 says the machine's two CPUs share a core or a host
 neighbour takes one, so that two-thread figures from it say little about two real cores.
+Each round also times two threads over one on the settled bed with two engines in one process
+(one run with each thread count), in turn in 16 chunks of --steps / 8 steps, each turn followed
+by the same loop at one and two threads (thread_scaling_interleaved, second_cpu_gain_interleaved):
+the machine's spells shared by both thread counts and by the loop.
 """
 from __future__ import annotations
 
@@ -32,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from second_cpu import second_cpu_rates
+from second_cpu import second_cpu_rates, sweep_rate, sweeps_for
 
 from silostudy.bench import bench_bed, bench_engine, bench_study, best_rate, print_and_save
 from silostudy.reduce.intervals import replicate_interval
@@ -113,6 +117,39 @@ def discharge_over_settled_interleaved(study, filled, steps: int, develop: int =
     return rate[1] / rate[0]
 
 
+def thread_scaling_interleaved(study, filled, steps: int, pairs: int = 16) -> tuple[float, float]:
+    """Two threads over one on the settled bed, and what a second CPU gives compute-bound work
+    (benchmarks/second_cpu.py's loop), in the same turns: two engines alive in one process, one
+    always run with one thread and one with two (each keeps its blocks), advanced in turn
+    `pairs` times `steps` // 8 steps each, each turn followed by the loop at one and at two
+    threads (~ as long as the two-thread chunk); the order within a turn alternates. Returns
+    (silostudy's two threads / one, the loop's two threads / one), each from the summed times:
+    both see the same spells of the machine, which the round's separate timings do not."""
+    import numba
+    engines = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        engines.append(bench_engine(study, filled))
+        engines[-1].run(200)
+    seconds = [0.0, 0.0]
+    work0 = [e.particle_steps for e in engines]
+    t = time.perf_counter()
+    engines[1].run(steps // 8)
+    sweeps = sweeps_for(time.perf_counter() - t)
+    loop = [0.0, 0.0]              # the loop's sweeps a second, summed as seconds a sweep
+    for k in range(pairs):
+        for which in (0, 1) if k % 2 == 0 else (1, 0):
+            numba.set_num_threads(which + 1)
+            t = time.perf_counter()
+            engines[which].run(steps // 8)
+            seconds[which] += time.perf_counter() - t
+        for which in (0, 1) if k % 2 == 1 else (1, 0):
+            loop[which] += 1.0 / sweep_rate(sweeps, which + 1)
+    numba.set_num_threads(1)
+    rate = [(e.particle_steps - w) / s for e, w, s in zip(engines, work0, seconds)]
+    return rate[1] / rate[0], loop[0] / loop[1]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -156,6 +193,9 @@ def main() -> None:
                      rate)
             rounds[-1]["discharge_over_settled_interleaved"] = \
                 discharge_over_settled_interleaved(study, filled, a.steps)
+            scaling, gain = thread_scaling_interleaved(study, filled, a.steps)
+            rounds[-1]["thread_scaling_interleaved"] = scaling
+            rounds[-1]["second_cpu_gain_interleaved"] = gain
             print(json.dumps(rounds[-1]), flush=True)
     lig = best["liggghts_serial"]
     ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
@@ -170,9 +210,17 @@ def main() -> None:
         est = replicate_interval([r[num] / r[den] for r in rounds])
         out[f"{k}_per_round"] = est.value
         out[f"{k}_per_round_ci95"] = est.half_width
-    est = replicate_interval([r["discharge_over_settled_interleaved"] for r in rounds])
-    out["discharge_over_settled_interleaved_per_round"] = est.value
-    out["discharge_over_settled_interleaved_per_round_ci95"] = est.half_width
+    for k in ("discharge_over_settled_interleaved", "thread_scaling_interleaved",
+              "second_cpu_gain_interleaved"):
+        est = replicate_interval([r[k] for r in rounds])
+        out[f"{k}_per_round"] = est.value
+        out[f"{k}_per_round_ci95"] = est.half_width
+    # silostudy's two-thread gain as a share of the loop's, turn by turn: above 1 where the
+    # second CPU helps memory-bound work more than compute-bound work (hardware threads)
+    est = replicate_interval([r["thread_scaling_interleaved"] / r["second_cpu_gain_interleaved"]
+                              for r in rounds])
+    out["thread_scaling_over_second_cpu_interleaved_per_round"] = est.value
+    out["thread_scaling_over_second_cpu_interleaved_per_round_ci95"] = est.half_width
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
     for skin in discharge_skins:     # per round against the settled bed at the first skin

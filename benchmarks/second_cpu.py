@@ -37,6 +37,31 @@ def _sweeps(sweeps, a, b):
     return a[0, 0]
 
 
+def sweeps_for(seconds: float) -> int:
+    """Sweeps of both workers that take about `seconds` of wall clock on two threads."""
+    a = np.ones((2, WIDTH))
+    b = np.ones((2, WIDTH))
+    was = numba.get_num_threads()
+    numba.set_num_threads(2)
+    _sweeps(1, a, b)
+    sweeps = 1000
+    t = time.perf_counter()
+    _sweeps(sweeps, a, b)
+    numba.set_num_threads(was)
+    return max(1000, int(sweeps * seconds / max(time.perf_counter() - t, 1e-9)))
+
+
+def sweep_rate(sweeps: int, threads: int) -> float:
+    """Sweeps a second of both workers' `sweeps` with `threads` threads (numba's thread count is
+    left at `threads`)."""
+    a = np.ones((2, WIDTH))
+    b = np.ones((2, WIDTH))
+    numba.set_num_threads(threads)
+    t = time.perf_counter()
+    _sweeps(sweeps, a, b)
+    return 2 * sweeps / (time.perf_counter() - t)
+
+
 def second_cpu_rates(seconds: float = 0.3) -> tuple[float, float]:
     """Sweeps a second with one thread and with two (each ~`seconds` of wall clock), both
     workers' sweeps counted; numba's thread count is left as it was found."""
