@@ -20,8 +20,9 @@ threads: second_cpu_gain well below 2 says the machine's two CPUs share a core o
 neighbour takes one, so that two-thread figures from it say little about two real cores.
 Each round also times two threads over one on the settled bed with two engines in one process
 (one run with each thread count), in turn in 16 chunks of --steps / 8 steps, each turn followed
-by the same loop at one and two threads (thread_scaling_interleaved, second_cpu_gain_interleaved):
-the machine's spells shared by both thread counts and by the loop.
+by second_cpu.py's two loops at one and two threads (thread_scaling_interleaved,
+second_cpu_gain_interleaved, latency_chain_gain_interleaved): the machine's spells shared by
+both thread counts and by the loops.
 """
 from __future__ import annotations
 
@@ -36,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from second_cpu import second_cpu_rates, sweep_rate, sweeps_for
+from second_cpu import LOOPS, second_cpu_rates, sweep_rate, sweeps_for
 
 from silostudy.bench import bench_bed, bench_engine, bench_study, best_rate, print_and_save
 from silostudy.reduce.intervals import replicate_interval
@@ -117,14 +118,15 @@ def discharge_over_settled_interleaved(study, filled, steps: int, develop: int =
     return rate[1] / rate[0]
 
 
-def thread_scaling_interleaved(study, filled, steps: int, pairs: int = 16) -> tuple[float, float]:
-    """Two threads over one on the settled bed, and what a second CPU gives compute-bound work
-    (benchmarks/second_cpu.py's loop), in the same turns: two engines alive in one process, one
-    always run with one thread and one with two (each keeps its blocks), advanced in turn
-    `pairs` times `steps` // 8 steps each, each turn followed by the loop at one and at two
-    threads (~ as long as the two-thread chunk); the order within a turn alternates. Returns
-    (silostudy's two threads / one, the loop's two threads / one), each from the summed times:
-    both see the same spells of the machine, which the round's separate timings do not."""
+def thread_scaling_interleaved(study, filled, steps: int, pairs: int = 16) -> dict[str, float]:
+    """Two threads over one on the settled bed, and what a second CPU gives benchmarks/
+    second_cpu.py's two loops (compute-bound vector arithmetic; latency-bound chains), in the
+    same turns: two engines alive in one process, one always run with one thread and one with
+    two (each keeps its blocks), advanced in turn `pairs` times `steps` // 8 steps each, each
+    turn followed by each loop at one and at two threads (~ as long as the two-thread chunk);
+    the order within a turn alternates. Returns {thread_scaling, second_cpu_gain,
+    latency_chain_gain}, each two threads / one from the summed times: all see the same spells
+    of the machine, which the round's separate timings do not."""
     import numba
     engines = []
     for threads in (1, 2):
@@ -135,19 +137,24 @@ def thread_scaling_interleaved(study, filled, steps: int, pairs: int = 16) -> tu
     work0 = [e.particle_steps for e in engines]
     t = time.perf_counter()
     engines[1].run(steps // 8)
-    sweeps = sweeps_for(time.perf_counter() - t)
-    loop = [0.0, 0.0]              # the loop's sweeps a second, summed as seconds a sweep
+    chunk = time.perf_counter() - t
+    sweeps = {loop: sweeps_for(chunk, loop) for loop in LOOPS}
+    loop_seconds = {loop: [0.0, 0.0] for loop in LOOPS}     # a sweep, summed over turns
     for k in range(pairs):
-        for which in (0, 1) if k % 2 == 0 else (1, 0):
+        order = (0, 1) if k % 2 == 0 else (1, 0)
+        for which in order:
             numba.set_num_threads(which + 1)
             t = time.perf_counter()
             engines[which].run(steps // 8)
             seconds[which] += time.perf_counter() - t
-        for which in (0, 1) if k % 2 == 1 else (1, 0):
-            loop[which] += 1.0 / sweep_rate(sweeps, which + 1)
+        for loop in LOOPS:
+            for which in reversed(order):
+                loop_seconds[loop][which] += 1.0 / sweep_rate(sweeps[loop], which + 1, loop)
     numba.set_num_threads(1)
     rate = [(e.particle_steps - w) / s for e, w, s in zip(engines, work0, seconds)]
-    return rate[1] / rate[0], loop[0] / loop[1]
+    gain = {loop: one / two for loop, (one, two) in loop_seconds.items()}
+    return {"thread_scaling": rate[1] / rate[0], "second_cpu_gain": gain["vector"],
+            "latency_chain_gain": gain["chain"]}
 
 
 def main() -> None:
@@ -193,9 +200,8 @@ def main() -> None:
                      rate)
             rounds[-1]["discharge_over_settled_interleaved"] = \
                 discharge_over_settled_interleaved(study, filled, a.steps)
-            scaling, gain = thread_scaling_interleaved(study, filled, a.steps)
-            rounds[-1]["thread_scaling_interleaved"] = scaling
-            rounds[-1]["second_cpu_gain_interleaved"] = gain
+            for k, v in thread_scaling_interleaved(study, filled, a.steps).items():
+                rounds[-1][f"{k}_interleaved"] = v
             print(json.dumps(rounds[-1]), flush=True)
     lig = best["liggghts_serial"]
     ratios = {"serial_ratio": ("silostudy_serial", "liggghts_serial"),
@@ -211,7 +217,7 @@ def main() -> None:
         out[f"{k}_per_round"] = est.value
         out[f"{k}_per_round_ci95"] = est.half_width
     for k in ("discharge_over_settled_interleaved", "thread_scaling_interleaved",
-              "second_cpu_gain_interleaved"):
+              "second_cpu_gain_interleaved", "latency_chain_gain_interleaved"):
         est = replicate_interval([r[k] for r in rounds])
         out[f"{k}_per_round"] = est.value
         out[f"{k}_per_round_ci95"] = est.half_width

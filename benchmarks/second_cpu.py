@@ -9,15 +9,19 @@ one each, in turns within a round. Their rate ratio is the most any code's two t
 here: 2 on two free cores; about 1 when the machine's two CPUs are hardware threads of one core
 (their vector units are shared), or when a neighbour on the host takes a core. On the virtual
 machine of session 15 (AMD EPYC, Zen 4) it wandered from sitting to sitting between ~1.1 and
-~1.96, while a latency-bound loop (a chain of dependent square roots and additions, a scratch
-test) gained 2.0 in its one sitting: what two hardware threads of one core would show. benchmarks/compare_liggghts.py times it in each round
-beside silostudy's two threads, so that their scaling can be read against what the machine
-allowed in the same round.
+~1.96. Each round also times a latency-bound loop the same way (each worker a chain of
+dependent square roots and additions: latency_chain_gain): it gains 2 on two free cores and on
+two hardware threads of one core alike (one chain leaves its core mostly idle), and less only
+where a host neighbour takes CPU time. So a chain gaining ~2 while the vector loop gains well
+below 2 says the two CPUs are hardware threads of one core. benchmarks/compare_liggghts.py
+times both beside silostudy's two threads, so that their scaling can be read against what the
+machine allowed in the same round.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 
 import numba
@@ -37,50 +41,61 @@ def _sweeps(sweeps, a, b):
     return a[0, 0]
 
 
-def sweeps_for(seconds: float) -> int:
-    """Sweeps of both workers that take about `seconds` of wall clock on two threads."""
-    a = np.ones((2, WIDTH))
-    b = np.ones((2, WIDTH))
+@njit(parallel=True)
+def _chains(sweeps, x):
+    """Each worker: a chain of `sweeps` dependent square roots and additions (latency-bound:
+    one thread leaves most of its core idle, so a second hardware thread of the same core runs
+    beside it at full pace)."""
+    for t in prange(x.shape[0]):
+        v = x[t]
+        for _ in range(sweeps):
+            v = math.sqrt(v + 1.0)
+        x[t] = v
+    return x[0]
+
+
+def _run(loop: str, sweeps: int) -> None:
+    if loop == "vector":
+        _sweeps(sweeps, np.ones((2, WIDTH)), np.ones((2, WIDTH)))
+    else:
+        _chains(sweeps * CHAIN_PER_SWEEP, np.ones(2))
+
+
+#: square roots in a chain per sweep of the vector loop (about the same time, one thread)
+CHAIN_PER_SWEEP = 64
+LOOPS = ("vector", "chain")
+
+
+def sweeps_for(seconds: float, loop: str = "vector") -> int:
+    """Sweeps of both workers of `loop` ("vector": the perfectly parallel vector arithmetic;
+    "chain": the latency-bound chains) that take about `seconds` of wall clock on two threads."""
     was = numba.get_num_threads()
     numba.set_num_threads(2)
-    _sweeps(1, a, b)
+    _run(loop, 1)
     sweeps = 1000
     t = time.perf_counter()
-    _sweeps(sweeps, a, b)
+    _run(loop, sweeps)
     numba.set_num_threads(was)
     return max(1000, int(sweeps * seconds / max(time.perf_counter() - t, 1e-9)))
 
 
-def sweep_rate(sweeps: int, threads: int) -> float:
-    """Sweeps a second of both workers' `sweeps` with `threads` threads (numba's thread count is
-    left at `threads`)."""
-    a = np.ones((2, WIDTH))
-    b = np.ones((2, WIDTH))
+def sweep_rate(sweeps: int, threads: int, loop: str = "vector") -> float:
+    """Sweeps a second of both workers' `sweeps` of `loop` with `threads` threads (numba's
+    thread count is left at `threads`)."""
     numba.set_num_threads(threads)
     t = time.perf_counter()
-    _sweeps(sweeps, a, b)
+    _run(loop, sweeps)
     return 2 * sweeps / (time.perf_counter() - t)
 
 
-def second_cpu_rates(seconds: float = 0.3) -> tuple[float, float]:
-    """Sweeps a second with one thread and with two (each ~`seconds` of wall clock), both
-    workers' sweeps counted; numba's thread count is left as it was found."""
-    a = np.ones((2, WIDTH))
-    b = np.ones((2, WIDTH))
+def second_cpu_rates(seconds: float = 0.3, loop: str = "vector") -> tuple[float, float]:
+    """Sweeps a second of `loop` with one thread and with two (each ~`seconds` of wall clock),
+    both workers' sweeps counted; numba's thread count is left as it was found."""
     was = numba.get_num_threads()
-    _sweeps(1, a, b)
-    sweeps = 1000
-    t = time.perf_counter()
-    _sweeps(sweeps, a, b)
-    sweeps = max(1000, int(sweeps * seconds / max(time.perf_counter() - t, 1e-9) / 2))
-    rates = []
-    for threads in (1, 2):
-        numba.set_num_threads(threads)
-        t = time.perf_counter()
-        _sweeps(sweeps, a, b)
-        rates.append(2 * sweeps / (time.perf_counter() - t))
+    sweeps = sweeps_for(seconds / 2, loop)
+    rates = (sweep_rate(sweeps, 1, loop), sweep_rate(sweeps, 2, loop))
     numba.set_num_threads(was)
-    return rates[0], rates[1]
+    return rates
 
 
 def main() -> None:
@@ -89,15 +104,19 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=10)
     a = ap.parse_args()
-    scaling = []
+    gains: dict[str, list[float]] = {loop: [] for loop in LOOPS}
     for _ in range(a.rounds):
-        one, two = second_cpu_rates()
-        scaling.append(two / one)
-        print(f"two threads / one: {scaling[-1]:.3f}", flush=True)
-    est = replicate_interval(scaling)
-    print(json.dumps({"rounds": a.rounds, "second_cpu_gain": est.value,
-                      "second_cpu_gain_ci95": est.half_width, "min": min(scaling),
-                      "max": max(scaling)}))
+        for loop in LOOPS:
+            one, two = second_cpu_rates(loop=loop)
+            gains[loop].append(two / one)
+        print("two threads / one: " + ", ".join(f"{loop} {g[-1]:.3f}" for loop, g in gains.items()),
+              flush=True)
+    out = {"rounds": a.rounds}
+    for loop, name in zip(LOOPS, ("second_cpu_gain", "latency_chain_gain")):
+        est = replicate_interval(gains[loop])
+        out.update({name: est.value, f"{name}_ci95": est.half_width,
+                    f"{name}_min": min(gains[loop]), f"{name}_max": max(gains[loop])})
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":
