@@ -3,13 +3,17 @@
     python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass [--rounds 30] [--calls 400]
                                    [--threads 1]
 
-Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows)
-or `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) as it was at
---base (git show) beside this tree's, both compiled here against this tree's other modules
-(so the base's file must fit them: an A/B of a commit that changed only that file), and times
-them on the same state of the standard benchmark bed (settled, 4000 grains), taking turns
-within each round, the order swapped from round to round. Checks first that both give the
-same results bit for bit (the pass: forces, torques and springs; the build: the list). Prints
+Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows),
+`silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) or
+`silostudy/dem/stepper.py` (--kernel step: whole steps, rebuilds included, `--calls` steps a
+round) as it was at --base (git show) beside this tree's, both compiled here against this
+tree's other modules (so the base's file must fit them: an A/B of a commit that changed only
+that file), and times them on the same state of the standard benchmark bed (settled, 4000
+grains; --kernel step --scene discharge: the discharge scene after 3000 steps of flow), taking
+turns within each round, the order swapped from round to round. Checks that both give the
+same results bit for bit (the pass: forces, torques and springs; the build: the list; the
+steps: the positions and velocities after the last round, each version having advanced its own
+engine from the same state through the same steps). Prints
 each version's median microseconds and the mean ratio base / new over rounds with its 95% t
 interval. The two versions live through the same spells of the machine, in one process and on
 one core: the interval resolves a few per cent where paired.py's whole steps do not (session 15,
@@ -29,13 +33,14 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from silostudy.bench import bench_bed, bench_engine, bench_study
-from silostudy.dem import neighbours, pairs
+from silostudy.bench import SCENES, bench_bed, bench_engine, bench_study
+from silostudy.dem import engine as engine_module
+from silostudy.dem import neighbours, pairs, stepper
 from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = {"pass": pairs, "build": neighbours}
+MODULES = {"pass": pairs, "build": neighbours, "step": stepper}
 
 
 def base_module(rev: str, module, folder: Path):
@@ -50,6 +55,25 @@ def base_module(rev: str, module, folder: Path):
     sys.modules[name] = mod
     spec.loader.exec_module(mod)
     return mod
+
+
+def step_runner(mod, e):
+    """e.run(steps) with `mod`'s advance and compute_forces in the engine's place (a base whose
+    compute_forces takes fewer arguments gets the first ones)."""
+    nargs = mod.compute_forces.py_func.__code__.co_argcount
+    forces = mod.compute_forces
+    if nargs < stepper.compute_forces.py_func.__code__.co_argcount:
+        def forces(*args):
+            return mod.compute_forces(*args[:nargs])
+
+    def run(steps):
+        saved = engine_module.advance, engine_module.compute_forces
+        engine_module.advance, engine_module.compute_forces = mod.advance, forces
+        try:
+            e.run(steps)
+        finally:
+            engine_module.advance, engine_module.compute_forces = saved
+    return run
 
 
 def loops(kernel: str, mod):
@@ -102,28 +126,43 @@ def main() -> None:
                     help="calls timed together in a round (~0.1 s of the pass)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
+    ap.add_argument("--scene", default="settled", choices=SCENES,
+                    help="--kernel step only: the scene whose steps are timed")
     a = ap.parse_args()
     numba.set_num_threads(a.threads)
     study = study_from_dict(bench_study(4000))
-    e = bench_engine(study, bench_bed(study, a.bed))
+    bed = bench_bed(study, a.bed)
+    e = bench_engine(study, bed)
     e.run(300)
     with tempfile.TemporaryDirectory() as tmp:
         versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp)),
                     "new": MODULES[a.kernel]}
-        args = arguments(a.kernel, e)
-        identical = all(np.array_equal(x, y) for x, y in zip(
-            results(a.kernel, versions["base"], args), results(a.kernel, versions["new"], args)))
-        runs = {k: loops(a.kernel, m) for k, m in versions.items()}
-        for run in runs.values():
-            run(1, *args)                               # compile
+        if a.kernel == "step":
+            engines = {k: bench_engine(study, bed, a.scene) for k in versions}
+            runs = {k: step_runner(m, engines[k]) for k, m in versions.items()}
+            args = ()
+            for run in runs.values():
+                run(3000 if a.scene == "discharge" else 300)      # compile, develop
+        else:
+            args = arguments(a.kernel, e)
+            identical = all(np.array_equal(x, y) for x, y in zip(
+                results(a.kernel, versions["base"], args),
+                results(a.kernel, versions["new"], args)))
+            runs = {k: loops(a.kernel, m) for k, m in versions.items()}
+            for run in runs.values():
+                run(1, *args)                               # compile
         times: dict[str, list[float]] = {k: [] for k in runs}
         for r in range(a.rounds):
             for k in (("base", "new") if r % 2 == 0 else ("new", "base")):
                 t = time.perf_counter()
                 runs[k](a.calls, *args)
                 times[k].append((time.perf_counter() - t) / a.calls * 1e6)
+        if a.kernel == "step":
+            identical = all(np.array_equal(engines["base"].g[q], engines["new"].g[q])
+                            for q in ("pos", "vel", "omega"))
     est = replicate_interval(np.array(times["base"]) / np.array(times["new"]))
     print(json.dumps({"kernel": a.kernel, "base": a.base, "threads": a.threads,
+                      "scene": a.scene if a.kernel == "step" else None,
                       "rounds": a.rounds, "identical": bool(identical),
                       "base_median_us": float(np.median(times["base"])),
                       "new_median_us": float(np.median(times["new"])),
