@@ -24,7 +24,8 @@ grain-wall passes, one thread), the rows split by pairs alone and by work (stepp
 and then the blocks split by work side by side on two threads against each alone, in wall-clock
 time (what two threads lose when both run).
 --regions times instead the start of a parallel region (an almost empty prange loop, best of 5
-rounds of 20000, wall clock) with one and with two threads: a step starts three.
+rounds of 20000, wall clock) with one and with two threads: a step starts two (three before
+the force pass made the next drift too).
 --phases times instead the grain-grain pass cut short: its gather alone, the gather and the
 law, and the whole pass, so that the differences give each phase's share (the gather zeroes
 the springs, which without the scatter stay zero: the law's vectorised loop costs the same
@@ -175,7 +176,7 @@ def blocks_side_by_side(reps, bounds, g, p, walls, c, run, acc2, wacc):
 @njit
 def forces_loop(reps, g, p, walls, c, run, work):
     for _ in range(reps):
-        compute_forces(g, p, walls, c, run, work, 0.0)
+        compute_forces(g, p, walls, c, run, work, 0.0, False)
 
 
 @njit(parallel=True)

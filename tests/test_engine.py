@@ -211,6 +211,33 @@ def test_visiting_only_the_near_pairs_changes_nothing(rng, monkeypatch):
     np.testing.assert_array_equal(fast.pair_xi, slow.pair_xi)
 
 
+def test_a_run_cut_into_calls_of_any_length_is_bit_identical(rng):
+    """The force pass makes the next step's drift too, except on a call's last step
+    (silostudy.dem.stepper.advance): 6000 steps in one call, in calls of 7 steps and in calls
+    of 1, 2, 3 ... steps give the same grains bit for bit, through the same list rebuilds
+    (grains falling into a silo with a turning bottom and an open orifice, some leaving)."""
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+
+    pos = lattice_in_cylinder(300, RADIUS, 0.02, 0.12, 1)
+    vel = rng.normal(scale=0.3, size=pos.shape)
+
+    def run(calls):
+        e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.02, 0.012, 2 * math.pi),
+                   dt=1e-5, gravity=(0, 0, -9.81), vel=vel, sink_z=-0.01)
+        for steps in calls:
+            e.run(steps)
+        return e
+
+    whole = run([6000])
+    growing = list(range(1, 109))
+    for calls in ([7] * (6000 // 7) + [6000 % 7], growing + [6000 - sum(growing)]):
+        cut = run(calls)
+        assert cut.step_count == whole.step_count == 6000
+        assert whole.rebuilds > 10 and cut.rebuilds == whole.rebuilds and cut.n == whole.n < 300
+        for name in ("pos", "vel", "omega", "pair_xi"):
+            np.testing.assert_array_equal(getattr(cut, name), getattr(whole, name), name)
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_every_array_the_parallel_kernels_write_lands(threads):
     """Forces, torques, springs (pair and wall), dissipation and the fused kick are written from

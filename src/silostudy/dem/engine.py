@@ -219,7 +219,7 @@ class Engine:
 
     def _forces(self) -> None:
         grains, pairs, work = self.bundles()
-        compute_forces(grains, pairs, self.w, self.contact, self.consts, work, 0.0)
+        compute_forces(grains, pairs, self.w, self.contact, self.consts, work, 0.0, False)
 
     def run(self, nsteps: int) -> None:
         """Advance by exactly `nsteps` steps (rebuilding the neighbour list whenever needed)."""

@@ -1,4 +1,7 @@
 """The fused step loop (Numba, parallel over grains): drift, forces, kick, for many steps per call.
+The pass that sums each grain's forces also kicks it and, unless the call ends with that step,
+makes its next drift: the same operations as a drift loop of its own, one pass over the grains
+and one parallel region a step fewer.
 
 `advance` returns early, after a drift, as soon as the neighbour list may miss a contact
 (silostudy.dem.neighbours.list_outdated: the grains' displacements since the build, each against
@@ -60,15 +63,19 @@ def block_first_row(b, blocks, cost_start):
 
 
 @kernel(parallel=True)
-def compute_forces(g, p, walls, c, run, work, kick_dt):
+def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
+    Returns how many grains moved more than half the near shell since the last split (0 unless
+    then_drift).
 
     work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks, which
     split the rows by work: block_first_row), zero on entry; the pass that sums them per grain
     leaves them zero again (one pass over them a step instead of two). The walls' sums go to
     work.wall_acc (one row a grain: the blocks' grains do not overlap), added after the pairs'
     and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is
-    fused into the same pass.
+    fused into the same pass, and with then_drift too the next step's drift (by run.dt): the
+    same operations on each grain as a drift in a loop of its own after this pass (each grain's
+    drift needs only its own force), one pass over the grains a step fewer.
     """
     n = g.pos.shape[0]
     acc = work.acc
@@ -84,12 +91,18 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
     gx = run.gx
     gy = run.gy
     gz = run.gz
+    pos, omega, vpred, wpred = g.pos, g.omega, g.vpred, g.wpred
+    inv_inertia = g.inv_inertia
+    pos_split = work.pos_split
+    dt = run.dt
+    near_limit2 = run.near_limit2
     blocks = acc.shape[0]
     for b in prange(blocks):
         lo = block_first_row(b, blocks, p.cost_start)
         hi = block_first_row(b + 1, blocks, p.cost_start)
         pair_block(lo, hi, g, p, c, run, acc[b])
         wall_block(lo, hi, g, walls, c, run, wall_acc)
+    shifted = 0
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -136,6 +149,10 @@ def compute_forces(g, p, walls, c, run, work, kick_dt):
             vel[i, 0] += h * fx
             vel[i, 1] += h * fy
             vel[i, 2] += h * fz
+            if then_drift:
+                shifted += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                                 inv_inertia, pos_split, near_limit2)
+    return shifted
 
 
 @kernel(parallel=True)
@@ -154,13 +171,14 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
     near_limit2 = run.near_limit2
     done = 0
     splits = 0
+    shifted = 0
     for s in range(nsteps):
         if s > 0 or not start_mid:
-            shifted = 0
             check = check_build[0] != 0
-            for i in prange(n):
-                shifted += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                                 inv_inertia, pos_split, near_limit2)
+            if s == 0:     # (later steps' drifts are made by the force pass before them)
+                for i in prange(n):
+                    shifted += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque,
+                                     inv_mass, inv_inertia, pos_split, near_limit2)
             if g.quat.shape[0] > 0:
                 rotate_quaternions(g.quat, omega, dt)
             if check and list_outdated(pos, pos_build, wall_room, limit2, 0.0)[0] != 0:
@@ -169,6 +187,6 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
                 splits += 1
                 if split_near(g, p, run, work) > 0:
                     return done, True, splits     # (when the last split had not asked)
-        compute_forces(g, p, walls, c, run, work, run.dt)
+        shifted = compute_forces(g, p, walls, c, run, work, run.dt, s + 1 < nsteps)
         done += 1
     return done, False, splits
