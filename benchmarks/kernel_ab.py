@@ -5,10 +5,11 @@
 
 Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows),
 `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) or
-`silostudy/dem/stepper.py` (--kernel step: whole steps, rebuilds included, `--calls` steps a
-round) as it was at --base (git show) beside this tree's, both compiled here against this
-tree's other modules (so the base's file must fit them: an A/B of a commit that changed only
-that file), and times them on the same state of the standard benchmark bed (settled, 4000
+`silostudy/dem/stepper.py` with the pairs.py and neighbours.py that it imports (--kernel step:
+whole steps, rebuilds included, `--calls` steps a round; the rebuild's list build and re-sort
+stay this tree's) as it was at --base (git show) beside this tree's, both compiled here against
+this tree's other modules (so the base's files must fit them: an A/B of a commit that changed
+only those files), and times them on the same state of the standard benchmark bed (settled, 4000
 grains; --kernel step --scene discharge: the discharge scene after 3000 steps of flow), taking
 turns within each round, the order swapped from round to round. Checks that both give the
 same results bit for bit (the pass: forces, torques and springs; the build: the list; the
@@ -43,12 +44,16 @@ ROOT = Path(__file__).resolve().parents[1]
 MODULES = {"pass": pairs, "build": neighbours, "step": stepper}
 
 
-def base_module(rev: str, module, folder: Path):
-    """`module`'s source file as it was at `rev`, imported as a sibling in silostudy.dem."""
+def base_module(rev: str, module, folder: Path, siblings: tuple[str, ...] = ()):
+    """`module`'s source file as it was at `rev`, imported as a sibling in silostudy.dem (its
+    imports of the modules named in `siblings` taken from their base versions, loaded first)."""
     rel = Path(module.__file__).resolve().relative_to(ROOT)
     path = folder / rel.name
-    path.write_text(subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:{rel}"], check=True,
-                                   capture_output=True, text=True).stdout)
+    source = subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:{rel}"], check=True,
+                            capture_output=True, text=True).stdout
+    for sibling in siblings:
+        source = source.replace(f"from .{sibling} import", f"from ._base_{sibling} import")
+    path.write_text(source)
     name = f"silostudy.dem._base_{rel.stem}"
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
@@ -57,22 +62,36 @@ def base_module(rev: str, module, folder: Path):
     return mod
 
 
-def step_runner(mod, e):
-    """e.run(steps) with `mod`'s advance and compute_forces in the engine's place (a base whose
-    compute_forces takes fewer arguments gets the first ones)."""
-    nargs = mod.compute_forces.py_func.__code__.co_argcount
-    forces = mod.compute_forces
+def base_step_modules(rev: str, folder: Path):
+    """neighbours.py, pairs.py and stepper.py at `rev`, importing each other (a step's kernels:
+    the list's test, the split into near pairs, the passes, the loop)."""
+    base_neighbours = base_module(rev, neighbours, folder)
+    base_pairs = base_module(rev, pairs, folder, ("neighbours",))
+    base_stepper = base_module(rev, stepper, folder, ("neighbours", "pairs"))
+    return base_stepper, base_pairs
+
+
+def step_runner(mods, e):
+    """e.run(steps) with the stepper's advance and compute_forces and the pairs' split_near of
+    `mods` (stepper, pairs) in the engine's place (a base whose compute_forces takes fewer
+    arguments gets the first ones); the rebuild's list build and re-sort stay this tree's."""
+    step, split = mods
+    nargs = step.compute_forces.py_func.__code__.co_argcount
+    forces = step.compute_forces
     if nargs < stepper.compute_forces.py_func.__code__.co_argcount:
         def forces(*args):
-            return mod.compute_forces(*args[:nargs])
+            return step.compute_forces(*args[:nargs])
 
     def run(steps):
-        saved = engine_module.advance, engine_module.compute_forces
-        engine_module.advance, engine_module.compute_forces = mod.advance, forces
+        names = ("advance", "compute_forces", "split_near")
+        saved = [getattr(engine_module, k) for k in names]
+        for k, f in zip(names, (step.advance, forces, split.split_near)):
+            setattr(engine_module, k, f)
         try:
             e.run(steps)
         finally:
-            engine_module.advance, engine_module.compute_forces = saved
+            for k, f in zip(names, saved):
+                setattr(engine_module, k, f)
     return run
 
 
@@ -135,15 +154,16 @@ def main() -> None:
     e = bench_engine(study, bed)
     e.run(300)
     with tempfile.TemporaryDirectory() as tmp:
-        versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp)),
-                    "new": MODULES[a.kernel]}
         if a.kernel == "step":
+            versions = {"base": base_step_modules(a.base, Path(tmp)), "new": (stepper, pairs)}
             engines = {k: bench_engine(study, bed, a.scene) for k in versions}
             runs = {k: step_runner(m, engines[k]) for k, m in versions.items()}
             args = ()
             for run in runs.values():
                 run(3000 if a.scene == "discharge" else 300)      # compile, develop
         else:
+            versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp)),
+                        "new": MODULES[a.kernel]}
             args = arguments(a.kernel, e)
             identical = all(np.array_equal(x, y) for x, y in zip(
                 results(a.kernel, versions["base"], args),
