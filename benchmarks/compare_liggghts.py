@@ -157,6 +157,27 @@ def thread_scaling_interleaved(study, filled, steps: int, pairs: int = 16) -> di
             "latency_chain_gain": gain["chain"]}
 
 
+def machine_verdict(out: dict) -> str:
+    """What the interleaved loops say about the machine's second CPU, and so about whether this
+    run can judge the two-thread target (1.9x): from the 95% intervals of the vector loop's
+    and the chain's gains."""
+    def interval(k):
+        v, h = out[f"{k}_interleaved_per_round"], out[f"{k}_interleaved_per_round_ci95"]
+        return v - h, v + h
+    vector, chain = interval("second_cpu_gain"), interval("latency_chain_gain")
+    if not np.all(np.isfinite(vector + chain)):
+        return "not judged: an interval needs two rounds or more"
+    if not vector[1] < 1.9:
+        return ("two cores, as far as this run can tell (a perfectly parallel loop's interval "
+                "reaches 1.9x): the two-thread target can be judged here")
+    kind = ("hardware threads of one core (the latency-bound chain gains ~2x, the vector "
+            "loop less)" if chain[0] >= 1.8 else "a second CPU shared with other work (even "
+            "the latency-bound chain gains less than 1.8x)")
+    return (f"{kind}: a perfectly parallel, compute-bound loop gains at most {vector[1]:.2f}x "
+            "here (the upper end of its interval), so this run cannot judge the two-thread "
+            "target of 1.9x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -227,6 +248,7 @@ def main() -> None:
                               for r in rounds])
     out["thread_scaling_over_second_cpu_interleaved_per_round"] = est.value
     out["thread_scaling_over_second_cpu_interleaved_per_round_ci95"] = est.half_width
+    out["machine"] = machine_verdict(out)
     for skin in skins:
         out[f"serial_ratio_skin{skin:g}"] = best[f"silostudy_serial_skin{skin:g}"] / lig
     for skin in discharge_skins:     # per round against the settled bed at the first skin
