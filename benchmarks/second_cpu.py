@@ -30,6 +30,10 @@ from numba import njit, prange
 
 #: doubles a worker sweeps (8 KB for each of its two arrays)
 WIDTH = 512
+#: square roots in a chain per sweep of the vector loop (the chains' unit of work)
+CHAIN_PER_SWEEP = 64
+#: the loops: "vector", the perfectly parallel vector arithmetic; "chain", the latency-bound one
+LOOPS = ("vector", "chain")
 
 
 @njit(parallel=True, fastmath=True)
@@ -59,11 +63,6 @@ def _run(loop: str, sweeps: int) -> None:
         _sweeps(sweeps, np.ones((2, WIDTH)), np.ones((2, WIDTH)))
     else:
         _chains(sweeps * CHAIN_PER_SWEEP, np.ones(2))
-
-
-#: square roots in a chain per sweep of the vector loop (about the same time, one thread)
-CHAIN_PER_SWEEP = 64
-LOOPS = ("vector", "chain")
 
 
 def sweeps_for(seconds: float, loop: str = "vector") -> int:
