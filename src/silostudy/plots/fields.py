@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .style import note, plt, save
+from .style import diameter_colour, note, plt, save
 
 
 def _label(ds: xr.Dataset) -> str:
@@ -155,15 +155,18 @@ def fig11_kinetic_pressure_vs_f(table: xr.Dataset, path, small=None, large=None)
     small = D[: max(1, len(D) // 2)] if small is None else small
     large = D[len(D) // 2:] if large is None else large
     f_ref = float(table.f.values[np.argmin(np.abs(table.f.values - 1.0))])
+    def colour(sel):        # (as Figs. 2 and 4: the same D, the same colour)
+        return diameter_colour(int(np.argmin(np.abs(D - float(sel.D)))), len(D))
+
     for d in small:
         sel = table.sel(D=d, method="nearest")
         a.errorbar(sel.f, sel.kinetic_pressure, yerr=sel.kinetic_pressure_ci95, fmt="o-", capsize=3,
-                   label=f"D = {float(sel.D) * 1e3:g} mm")
+                   color=colour(sel), label=f"D = {float(sel.D) * 1e3:g} mm")
     for d in large:
         sel = table.sel(D=d, method="nearest")
         ref = float(sel.kinetic_pressure.sel(f=f_ref))
         b.errorbar(sel.f, sel.kinetic_pressure / ref, yerr=sel.kinetic_pressure_ci95 / ref,
-                   fmt="o-", capsize=3, label=f"D = {float(sel.D) * 1e3:g} mm")
+                   fmt="o-", capsize=3, color=colour(sel), label=f"D = {float(sel.D) * 1e3:g} mm")
     a.set_ylabel("<p_k> (Pa)")
     b.set_ylabel(f"<p_k> / <p_k>(f = {f_ref:g} Hz)")
     for ax, t in ((a, "a) small orifices"), (b, "b) large orifices, normalised")):

@@ -6,7 +6,7 @@ import xarray as xr
 
 from ..reduce.findings import CLOG_MAJORITY
 from ..reduce.fits import eq1
-from .style import note, plt, save
+from .style import diameter_colour, note, plt, save
 
 
 def _nearest(values, targets):
@@ -21,14 +21,13 @@ def fig2_discharged_mass(runs: list[xr.Dataset], path, max_curves: int = 12) -> 
     if len(runs) > max_curves:
         runs = [runs[i] for i in np.linspace(0, len(runs) - 1, max_curves).astype(int)]
     d = float(runs[0].attrs["grain_diameter"]) if runs else 1.0
-    cmap = plt.get_cmap("viridis")
     diameters = sorted({r.attrs["orifice_diameter"] for r in runs})
     small = diameters[: max(1, len(diameters) // 2)]
     styles = ["-", "--", ":", "-."]
     freqs = sorted({r.attrs["rotation_frequency"] for r in runs})
     for r in runs:
         D, f = r.attrs["orifice_diameter"], r.attrs["rotation_frequency"]
-        c = cmap(diameters.index(D) / max(len(diameters) - 1, 1))
+        c = diameter_colour(diameters.index(D), len(diameters))
         style = dict(color=c, ls=styles[freqs.index(f) % 4],
                      label=f"D = {D * 1e3:.1f} mm ({D / d:.1f} d), f = {f:g} Hz")
         axes[0].plot(r.time, r.discharged_mass, **style)
@@ -108,12 +107,11 @@ def fig4_normalised_flow_rate(flow: xr.Dataset, contrasts: xr.Dataset, path) -> 
     """Fig. 4: Q / Q(f = 1 Hz) versus f for every D, with the paired 95% interval of the ratio."""
     fig, ax = plt.subplots(figsize=(6.5, 4.3))
     d = float(flow.attrs["grain_diameter"])
-    cmap = plt.get_cmap("viridis")
     nd = flow.sizes["D"]
     any_stuck = False
     for i, D in enumerate(flow.D.values):
         ratio, err, _ = _ratio(contrasts, D)
-        colour = cmap(i / max(nd - 1, 1))
+        colour = diameter_colour(i, nd)
         # a (D, f) that clogs for good in most fills has no steady Q (claim 1's rule): its
         # pre-clog rate is not drawn as a flow rate; it is marked at Q = 0 instead
         sel = flow.sel(D=D)

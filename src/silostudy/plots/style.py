@@ -33,3 +33,9 @@ def note(ax, text: str) -> None:
     """A grey note in the middle of an axes (for a panel with nothing to show, and why)."""
     ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.4",
             wrap=True)
+
+
+def diameter_colour(index: int, count: int):
+    """The colour of the index-th of `count` orifice diameters (ascending): the same viridis
+    ramp in every figure, so that one D has one colour throughout."""
+    return plt.get_cmap("viridis")(index / max(count - 1, 1))
