@@ -1,7 +1,7 @@
 """One kernel of two versions in one process, in alternating rounds: an A/B finer than paired.py.
 
-    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass [--rounds 30] [--calls 400]
-                                   [--threads 1]
+    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass|build|step [--rounds 30]
+                                   [--calls 400] [--threads 1] [--scene settled|discharge]
 
 Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows),
 `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) or
@@ -13,10 +13,10 @@ only those files), and times them on the same state of the standard benchmark be
 grains; --kernel step --scene discharge: the discharge scene after 3000 steps of flow), taking
 turns within each round, the order swapped from round to round. Checks that both give the
 same results bit for bit (the pass: forces, torques and springs; the build: the list; the
-steps: the positions and velocities after the last round, each version having advanced its own
-engine from the same state through the same steps). Prints
-each version's median microseconds and the mean ratio base / new over rounds with its 95% t
-interval. The two versions live through the same spells of the machine, in one process and on
+steps: the positions, velocities and angular velocities after the last round, each version
+having advanced its own engine from the same state through the same steps). Prints each
+version's median microseconds a call (a step) and the mean ratio base / new over rounds with its
+95% t interval. The two versions live through the same spells of the machine, in one process and on
 one core: the interval resolves a few per cent where paired.py's whole steps do not (session 15,
 30 rounds of 400 calls: +-2-4% on the pass; 15 rounds of 50 calls gave +-7%).
 """
@@ -142,7 +142,7 @@ def main() -> None:
     ap.add_argument("--kernel", choices=sorted(MODULES), default="pass")
     ap.add_argument("--rounds", type=int, default=30)
     ap.add_argument("--calls", type=int, default=400,
-                    help="calls timed together in a round (~0.1 s of the pass)")
+                    help="calls timed together in a round (~0.1 s of the pass; --kernel step: steps)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
     ap.add_argument("--scene", default="settled", choices=SCENES,
