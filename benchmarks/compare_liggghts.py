@@ -167,9 +167,12 @@ def machine_verdict(out: dict) -> str:
     vector, chain = interval("second_cpu_gain"), interval("latency_chain_gain")
     if not np.all(np.isfinite(vector + chain)):
         return "not judged: an interval needs two rounds or more"
+    if vector[0] >= 1.8:
+        return (f"two cores (a perfectly parallel loop gains {vector[0]:.2f}x or more here): "
+                "the two-thread target can be judged here")
     if not vector[1] < 1.9:
-        return ("two cores, as far as this run can tell (a perfectly parallel loop's interval "
-                "reaches 1.9x): the two-thread target can be judged here")
+        return (f"not decided: the perfectly parallel loop's interval [{vector[0]:.2f}, "
+                f"{vector[1]:.2f}] holds both 1.8x and 1.9x (more rounds)")
     kind = ("hardware threads of one core (the latency-bound chain gains ~2x, the vector "
             "loop less)" if chain[0] >= 1.8 else "a second CPU shared with other work (even "
             "the latency-bound chain gains less than 1.8x)")
