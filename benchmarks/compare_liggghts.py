@@ -94,64 +94,70 @@ def discharge_rate(study, filled, steps: int, threads: int, develop: int = 3000,
                   "rebuild_share": (e.rebuild_seconds - seconds0) / (time.perf_counter() - t0)}
 
 
+def rates_in_turns(engines, threads, chunk: int, pairs: int, after_turn=None) -> list[float]:
+    """Particle-steps a second of each of two engines (alive in one process), advanced in turn
+    `pairs` times `chunk` steps each, engine k always with threads[k] threads, the order
+    within a turn alternating; `after_turn(order)` runs after each turn (other work timed in
+    the same turns). Both see the same spells of the machine."""
+    import numba
+    seconds = [0.0, 0.0]
+    work0 = [e.particle_steps for e in engines]
+    for k in range(pairs):
+        order = (0, 1) if k % 2 == 0 else (1, 0)
+        for which in order:
+            numba.set_num_threads(threads[which])
+            t = time.perf_counter()
+            engines[which].run(chunk)
+            seconds[which] += time.perf_counter() - t
+        if after_turn is not None:
+            after_turn(order)
+    numba.set_num_threads(1)
+    return [(e.particle_steps - w) / s for e, w, s in zip(engines, work0, seconds)]
+
+
 def discharge_over_settled_interleaved(study, filled, steps: int, develop: int = 3000,
                                        pairs: int = 16) -> float:
     """The discharge scene's rate per grain over the settled bed's, serially, the two engines
-    alive in one process and advanced in turn, `pairs` times `steps` // 8 steps each (the
-    discharge after `develop` steps of flow): both see the same spells of the machine, which
-    the round's separate timings do not."""
+    advanced in turn, `pairs` times `steps` // 8 steps each (rates_in_turns; the discharge
+    after `develop` steps of flow): both see the same spells of the machine, which the round's
+    separate timings do not."""
     import numba
     numba.set_num_threads(1)
     settled = bench_engine(study, filled)
     settled.run(200)
     discharge = bench_engine(study, filled, "discharge")
     discharge.run(develop)
-    engines = (settled, discharge)
-    seconds = [0.0, 0.0]
-    work0 = [e.particle_steps for e in engines]
-    for k in range(pairs):
-        for which in (0, 1) if k % 2 == 0 else (1, 0):
-            t = time.perf_counter()
-            engines[which].run(steps // 8)
-            seconds[which] += time.perf_counter() - t
-    rate = [(e.particle_steps - w) / s for e, w, s in zip(engines, work0, seconds)]
+    rate = rates_in_turns((settled, discharge), (1, 1), steps // 8, pairs)
     return rate[1] / rate[0]
 
 
 def thread_scaling_interleaved(study, filled, steps: int, pairs: int = 16) -> dict[str, float]:
     """Two threads over one on the settled bed, and what a second CPU gives benchmarks/
     second_cpu.py's two loops (compute-bound vector arithmetic; latency-bound chains), in the
-    same turns: two engines alive in one process, one always run with one thread and one with
-    two (each keeps its blocks), advanced in turn `pairs` times `steps` // 8 steps each, each
-    turn followed by each loop at one and at two threads (~ as long as the two-thread chunk);
-    the order within a turn alternates. Returns {thread_scaling, second_cpu_gain,
-    latency_chain_gain}, each two threads / one from the summed times: all see the same spells
-    of the machine, which the round's separate timings do not."""
+    same turns: two engines, one always run with one thread and one with two (each keeps its
+    blocks), advanced in turn `pairs` times `steps` // 8 steps each (rates_in_turns), each turn
+    followed by each loop at one and at two threads (~ as long as the two-thread chunk), in the
+    turn's other order. Returns {thread_scaling, second_cpu_gain, latency_chain_gain}, each two
+    threads / one from the summed times: all see the same spells of the machine, which the
+    round's separate timings do not."""
     import numba
     engines = []
     for threads in (1, 2):
         numba.set_num_threads(threads)
         engines.append(bench_engine(study, filled))
         engines[-1].run(200)
-    seconds = [0.0, 0.0]
-    work0 = [e.particle_steps for e in engines]
     t = time.perf_counter()
     engines[1].run(steps // 8)
     chunk = time.perf_counter() - t
     sweeps = {loop: sweeps_for(chunk, loop) for loop in LOOPS}
     loop_seconds = {loop: [0.0, 0.0] for loop in LOOPS}     # a sweep, summed over turns
-    for k in range(pairs):
-        order = (0, 1) if k % 2 == 0 else (1, 0)
-        for which in order:
-            numba.set_num_threads(which + 1)
-            t = time.perf_counter()
-            engines[which].run(steps // 8)
-            seconds[which] += time.perf_counter() - t
+
+    def loops(order):
         for loop in LOOPS:
             for which in reversed(order):
                 loop_seconds[loop][which] += 1.0 / sweep_rate(sweeps[loop], which + 1, loop)
-    numba.set_num_threads(1)
-    rate = [(e.particle_steps - w) / s for e, w, s in zip(engines, work0, seconds)]
+
+    rate = rates_in_turns(engines, (1, 2), steps // 8, pairs, loops)
     gain = {loop: one / two for loop, (one, two) in loop_seconds.items()}
     return {"thread_scaling": rate[1] / rate[0], "second_cpu_gain": gain["vector"],
             "latency_chain_gain": gain["chain"]}
