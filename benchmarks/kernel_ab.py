@@ -9,7 +9,8 @@ Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block 
 whole steps, rebuilds included, `--calls` steps a round; the rebuild's list build and re-sort
 stay this tree's) as it was at --base (git show) beside this tree's, both compiled here against
 this tree's other modules (so the base's files must fit them: an A/B of a commit that changed
-only those files), and times them on the same state of the standard benchmark bed (settled, 4000
+only those files; a stepper from before stepper.accumulator_rows gets its accumulators as it
+had them, one (n, 6) a block), and times them on the same state of the standard benchmark bed (settled, 4000
 grains; --kernel step --scene discharge: the discharge scene after 3000 steps of flow), taking
 turns within each round, the order swapped from round to round. Checks that both give the
 same results bit for bit (the pass: forces, torques and springs; the build: the list; the
@@ -71,11 +72,29 @@ def base_step_modules(rev: str, folder: Path):
     return base_stepper, base_pairs
 
 
+def per_thread_accumulators(e):
+    """e.bundles for a stepper from before the blocks' accumulators held only the rows they
+    reach (stepper.accumulator_rows): Work.acc as one (n, 6) accumulator a block."""
+    own = type(e).bundles
+    kept = {}
+
+    def bundles():
+        g, p, work = own(e)
+        shape = (work.acc_rows.shape[0], e.n, 6)
+        if kept.get("acc") is None or kept["acc"].shape != shape:
+            kept["acc"] = np.zeros(shape)
+        return g, p, work._replace(acc=kept["acc"])
+    return bundles
+
+
 def step_runner(mods, e):
     """e.run(steps) with the stepper's advance and compute_forces and the pairs' split_near of
     `mods` (stepper, pairs) in the engine's place (a base whose compute_forces takes fewer
-    arguments gets the first ones); the rebuild's list build and re-sort stay this tree's."""
+    arguments gets the first ones; one from before accumulator_rows gets its accumulators as it
+    had them); the rebuild's list build and re-sort stay this tree's."""
     step, split = mods
+    if not hasattr(step, "accumulator_rows"):
+        e.bundles = per_thread_accumulators(e)
     nargs = step.compute_forces.py_func.__code__.co_argcount
     forces = step.compute_forces
     if nargs < stepper.compute_forces.py_func.__code__.co_argcount:

@@ -287,6 +287,54 @@ def test_blocks_split_the_rows_by_work():
     assert halves[1] < halves[0]
 
 
+def test_blocks_accumulators_hold_only_the_rows_they_reach_and_sum_as_one(rng):
+    """Work.acc's layout (stepper.accumulator_rows): block b's accumulator holds its rows and the
+    partners they reach (lo..last), one block after another with no gap or overlap; the forces
+    of 1, 2, 3, 7 and 16 blocks (one thread) agree with one block's to round-off, and are bit
+    for bit those of a layout in which every block holds all n rows (the old one: the sums
+    skip only exact zeros); the pass leaves every accumulator zero."""
+    from silostudy.dem.stepper import (ACC_OFFSET, ROW_HI, ROW_LAST, ROW_LO, accumulator_rows,
+                                       accumulator_size, block_first_row, compute_forces)
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+    pos = lattice_in_cylinder(600, RADIUS, 0.025, 0.15, 2)
+    e = engine(pos, material(e=0.7, mu=0.5), silo_walls(0.025, 0.0, 2 * math.pi), dt=1e-5,
+               gravity=(0, 0, -9.81), vel=rng.normal(scale=0.2, size=pos.shape))
+    e.run(3000)
+    n = e.n
+    grains, pairs, work = e.bundles()
+    springs = e.pair_xi.copy(), e.g["wall_xi"].copy()
+
+    def forces(rows, size):
+        e.pair_xi[:], e.g["wall_xi"][:] = springs
+        acc = np.zeros((size, 6))
+        compute_forces(grains, pairs, e.w, e.contact, e.consts,
+                       work._replace(acc=acc, acc_rows=rows), 0.0, False)
+        assert not acc.any()
+        return e.force.copy(), e.torque.copy()
+
+    one = forces(accumulator_rows(e.cost_start, e.row_start, e.partner, 1), n)
+    for blocks in (1, 2, 3, 7, 16):
+        rows = accumulator_rows(e.cost_start, e.row_start, e.partner, blocks)
+        first = [block_first_row(b, blocks, e.cost_start) for b in range(blocks + 1)]
+        np.testing.assert_array_equal(rows[:, ROW_LO], first[:-1])
+        np.testing.assert_array_equal(rows[:, ROW_HI], first[1:])
+        for b, (lo, hi, last, _) in enumerate(rows):
+            reached = e.partner[e.row_start[lo]:e.row_start[hi]]
+            assert last == max(hi - 1, reached.max(initial=-1)), b
+        start = rows[:, ACC_OFFSET] + rows[:, ROW_LO]      # where each block's first row lies
+        size = rows[:, ROW_LAST] - rows[:, ROW_LO] + 1
+        np.testing.assert_array_equal(start, np.concatenate([[0], np.cumsum(size)[:-1]]))
+        assert np.all(rows[:, ACC_OFFSET] >= 0) and accumulator_size(rows) == size.sum()
+        assert n <= size.sum() < blocks * n or blocks == 1
+        got = forces(rows, accumulator_size(rows))
+        full = rows.copy()
+        full[:, ROW_LAST] = n - 1
+        full[:, ACC_OFFSET] = np.arange(blocks) * n
+        for a, b, c in zip(got, forces(full, blocks * n), one):
+            np.testing.assert_array_equal(a, b)
+            np.testing.assert_allclose(a, c, rtol=0, atol=1e-12 * np.abs(c).max())
+
+
 def test_two_threads_repeat_bit_for_bit_and_agree_with_one_to_round_off(rng):
     """Deterministic for a given thread count (the blocks' accumulators are summed in a fixed
     order), and the same forces at 1 and 2 threads on one state: the summation order alone

@@ -189,7 +189,8 @@ def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
         pos_build = g.pos - moved
         wall_room = np.full(n, np.inf)
         wall_room[7] = room
-        work = Work(np.zeros((1, n, 6)), np.zeros((n, 8)), pos_build, np.zeros((n, 3)),
+        work = Work(np.zeros((n, 6)), np.array([[0, n, n - 1, 0]]), np.zeros((n, 8)),
+                    pos_build, np.zeros((n, 3)),
                     np.full(1, 7, dtype=np.int64), wall_room)
         assert pairs.split_near(g, p, run, work) == outdated, (moved.max(), room)
         assert work.check_build[0] == check, (moved.max(), room)

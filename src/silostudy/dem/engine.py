@@ -17,7 +17,8 @@ from .contact import Contact
 from .neighbours import build_pairs, carry_history, cell_sort, reordered, rows_of
 from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap, split_near
 from .state import Grains, Pairs, Run, Work
-from .stepper import advance, compute_forces, row_costs
+from .stepper import (accumulator_rows, accumulator_size, advance, compute_forces,
+                      row_costs)
 from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
                     wall_max_overlap, walls_near)
 
@@ -207,14 +208,20 @@ class Engine:
         pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
                       self.cost_start, self.near,
                       self.near_row, self.near_partner, self.near_start)
-        blocks = numba.get_num_threads()
+        # one block of rows a thread; the blocks' accumulators follow the list (accumulator_rows)
+        acc_rows = accumulator_rows(self.cost_start, self.row_start, self.partner,
+                                    numba.get_num_threads())
         work = self.__dict__.get("_work")
-        if work is None or work.acc.shape[0] != blocks or work.acc.shape[1] != self.n:
-            work = Work(np.zeros((blocks, self.n, 6)), np.zeros((self.n, WALL_SUMS)),
+        if work is None or work.wall_acc.shape[0] != self.n:
+            work = Work(np.zeros((0, 6)), acc_rows, np.zeros((self.n, WALL_SUMS)),
                         self.pos_build, self.pos_split, np.ones(1, dtype=np.int64),
                         self.wall_room)
-        self._work = work._replace(pos_build=self.pos_build, pos_split=self.pos_split,
-                                   wall_room=self.wall_room)
+        acc = work.acc
+        if acc.shape[0] < accumulator_size(acc_rows):
+            # (zero between passes whatever the layout: a smaller one reuses it)
+            acc = np.zeros((accumulator_size(acc_rows) + self.n // 16, 6))
+        self._work = work._replace(acc=acc, acc_rows=acc_rows, pos_build=self.pos_build,
+                                   pos_split=self.pos_split, wall_room=self.wall_room)
         return grains, pairs, self._work
 
     def _forces(self) -> None:

@@ -81,7 +81,11 @@ class Run(NamedTuple):
 class Work(NamedTuple):
     """Scratch space, reused from call to call."""
 
-    acc: np.ndarray          # (blocks, n, 6): one force/torque accumulator per block of rows
+    acc: np.ndarray          # (rows, 6): the force/torque accumulators of the blocks of rows,
+    #                          one after another, each only over the rows its pairs reach
+    #                          (silostudy.dem.stepper.accumulator_rows); zero between passes
+    acc_rows: np.ndarray     # (blocks, 4) int64: each block's rows and where its accumulator
+    #                          lies in acc (silostudy.dem.stepper.ROW_LO ... ACC_OFFSET)
     wall_acc: np.ndarray     # (n, walls.WALL_SUMS): each grain's wall force, torque, dissipation
     pos_build: np.ndarray    # (n, 3) m: positions at the last list build
     pos_split: np.ndarray    # (n, 3) m: positions at the last split into near pairs

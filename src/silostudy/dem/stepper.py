@@ -62,15 +62,55 @@ def block_first_row(b, blocks, cost_start):
     return min(n, np.searchsorted(cost_start, b * cost_start[n] // blocks))
 
 
+#: the columns of Work.acc_rows, one row a block: its rows lo..hi-1 of the list, the last row
+#: that its pairs reach (their largest partner j, or hi - 1), and where its accumulator starts:
+#: grain i's sums of block b are Work.acc[acc_rows[b, ACC_OFFSET] + i] for lo <= i <= last
+ROW_LO, ROW_HI, ROW_LAST, ACC_OFFSET = range(4)
+
+
+@kernel()
+def accumulator_rows(cost_start, row_start, partner, blocks):
+    """Work.acc_rows for `blocks` blocks of rows split by work (block_first_row): (blocks, 4)
+    int64, columns ROW_LO, ROW_HI, ROW_LAST, ACC_OFFSET. Block b's pairs (i < j, i in its rows)
+    write the sums of grains lo..last only, so its accumulator holds those rows alone, after the
+    blocks before it: sum(last - lo + 1) rows in all, n + the rows that the blocks reach past
+    their own, where one (n, 6) accumulator a block held blocks * n (grains sorted by cell reach
+    about a layer of cells ahead). The offset never falls below 0: the blocks before b hold at
+    least their own rows, lo of them."""
+    rows = np.empty((blocks, 4), dtype=np.int64)
+    size = 0
+    for b in range(blocks):
+        lo = block_first_row(b, blocks, cost_start)
+        hi = block_first_row(b + 1, blocks, cost_start)
+        last = hi - 1
+        for k in range(row_start[lo], row_start[hi]):
+            last = max(last, partner[k])
+        rows[b, ROW_LO] = lo
+        rows[b, ROW_HI] = hi
+        rows[b, ROW_LAST] = last
+        rows[b, ACC_OFFSET] = size - lo
+        size += last - lo + 1
+    return rows
+
+
+def accumulator_size(acc_rows: np.ndarray) -> int:
+    """Rows of Work.acc that the layout `acc_rows` (accumulator_rows) uses."""
+    if acc_rows.shape[0] == 0:
+        return 0
+    return int(np.max(acc_rows[:, ACC_OFFSET] + acc_rows[:, ROW_LAST] + 1))
+
+
 @kernel(parallel=True)
 def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
     """F and T on every grain at the current positions; adds each grain's dissipation (J).
     Returns how many grains moved more than half the near shell since the last split (0 unless
     then_drift).
 
-    work.acc has one (n, 6) accumulator per block of rows (its first axis fixes the blocks, which
-    split the rows by work: block_first_row), zero on entry; the pass that sums them per grain
-    leaves them zero again (one pass over them a step instead of two). The walls' sums go to
+    work.acc holds one accumulator per block of rows (work.acc_rows fixes the blocks, which split
+    the rows by work, and where each one's rows lie: accumulator_rows), zero on entry; the pass
+    that sums them per grain, in block order, reads only the blocks that reach the grain and
+    leaves them zero again (one pass over them a step instead of two; the blocks that do not
+    reach a grain would add exact zeros, so skipping them changes no bit). The walls' sums go to
     work.wall_acc (one row a grain: the blocks' grains do not overlap), added after the pairs'
     and zeroed in the same pass. With kick_dt > 0 the second half-kick v += kick_dt/2 F/m is
     fused into the same pass, and with then_drift too the next step's drift (by run.dt): the
@@ -96,11 +136,13 @@ def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
     pos_split = work.pos_split
     dt = run.dt
     near_limit2 = run.near_limit2
-    blocks = acc.shape[0]
+    acc_rows = work.acc_rows
+    blocks = acc_rows.shape[0]
     for b in prange(blocks):
-        lo = block_first_row(b, blocks, p.cost_start)
-        hi = block_first_row(b + 1, blocks, p.cost_start)
-        pair_block(lo, hi, g, p, c, run, acc[b])
+        lo = acc_rows[b, ROW_LO]
+        hi = acc_rows[b, ROW_HI]
+        start = acc_rows[b, ACC_OFFSET]      # (row i of the view is grain i's sums)
+        pair_block(lo, hi, g, p, c, run, acc[start:start + acc_rows[b, ROW_LAST] + 1])
         wall_block(lo, hi, g, walls, c, run, wall_acc)
     shifted = 0
     for i in prange(n):
@@ -111,18 +153,21 @@ def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
         ty = 0.0
         tz = 0.0
         for b in range(blocks):
-            fx += acc[b, i, 0]
-            fy += acc[b, i, 1]
-            fz += acc[b, i, 2]
-            tx += acc[b, i, 3]
-            ty += acc[b, i, 4]
-            tz += acc[b, i, 5]
-            acc[b, i, 0] = 0.0
-            acc[b, i, 1] = 0.0
-            acc[b, i, 2] = 0.0
-            acc[b, i, 3] = 0.0
-            acc[b, i, 4] = 0.0
-            acc[b, i, 5] = 0.0
+            if i < acc_rows[b, ROW_LO] or i > acc_rows[b, ROW_LAST]:
+                continue
+            r = acc_rows[b, ACC_OFFSET] + i
+            fx += acc[r, 0]
+            fy += acc[r, 1]
+            fz += acc[r, 2]
+            tx += acc[r, 3]
+            ty += acc[r, 4]
+            tz += acc[r, 5]
+            acc[r, 0] = 0.0
+            acc[r, 1] = 0.0
+            acc[r, 2] = 0.0
+            acc[r, 3] = 0.0
+            acc[r, 4] = 0.0
+            acc[r, 5] = 0.0
         if wall_near[i] != 0:
             fx += wall_acc[i, W_FX]
             fy += wall_acc[i, W_FY]
