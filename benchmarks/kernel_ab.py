@@ -1,9 +1,10 @@
 """One kernel of two versions in one process, in alternating rounds: an A/B finer than paired.py.
 
-    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass|build|step [--rounds 30]
+    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass|build|split|step [--rounds 30]
                                    [--calls 400] [--threads 1] [--scene settled|discharge]
 
-Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows),
+Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows;
+--kernel split: the split of the list into near pairs, split_near, with its test of the list),
 `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) or
 `silostudy/dem/stepper.py` with the pairs.py and neighbours.py that it imports (--kernel step:
 whole steps, rebuilds included, `--calls` steps a round; the rebuild's list build and re-sort
@@ -11,9 +12,10 @@ stay this tree's) as it was at --base (git show) beside this tree's, both compil
 this tree's other modules (so the base's files must fit them: an A/B of a commit that changed
 only those files; a stepper from before stepper.accumulator_rows gets its accumulators as it
 had them, one (n, 6) a block), and times them on the same state of the standard benchmark bed (settled, 4000
-grains; --kernel step --scene discharge: the discharge scene after 3000 steps of flow), taking
+grains; --kernel step or split --scene discharge: the discharge scene after 3000 steps of flow), taking
 turns within each round, the order swapped from round to round. Checks that both give the
 same results bit for bit (the pass: forces, torques and springs; the build: the list; the
+split: the near pairs and the springs; the
 steps: the positions, velocities and angular velocities after the last round, each version
 having advanced its own engine from the same state through the same steps). Prints each
 version's median microseconds a call (a step) and the mean ratio base / new over rounds with its
@@ -42,7 +44,7 @@ from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = {"pass": pairs, "build": neighbours, "step": stepper}
+MODULES = {"pass": pairs, "build": neighbours, "split": pairs, "step": stepper}
 
 
 def base_module(rev: str, module, folder: Path, siblings: tuple[str, ...] = ()):
@@ -124,6 +126,14 @@ def loops(kernel: str, mod):
             for _ in range(reps):
                 build(pos, radius, skin, cell_of, cell_start, dims)
         return loop
+    if kernel == "split":
+        split = mod.split_near
+
+        @numba.njit
+        def loop(reps, g, p, run, work):
+            for _ in range(reps):
+                split(g, p, run, work)
+        return loop
     block = mod.pair_block
 
     @numba.njit
@@ -134,7 +144,9 @@ def loops(kernel: str, mod):
 
 
 def arguments(kernel: str, e) -> tuple:
-    g, p, _ = e.bundles()
+    g, p, work = e.bundles()
+    if kernel == "split":
+        return g, p, e.consts, work
     if kernel == "build":
         cell = 2.0 * float(g.radius.max()) + e.skin
         _order, cell_of, cell_start, _origin, dims = neighbours.cell_sort(g.pos, cell)
@@ -146,6 +158,15 @@ def results(kernel: str, mod, args: tuple) -> list[np.ndarray]:
     """What one call gives (the pass: from the same springs and a zero accumulator)."""
     if kernel == "build":
         return list(mod.build_pairs(*args))
+    if kernel == "split":
+        g, p = args[:2]
+        xi0 = p.xi.copy()
+        mod.split_near(*args)
+        m = p.near_start[-1]
+        out = [p.near[:m].copy(), p.near_row[:m].copy(), p.near_partner[:m].copy(),
+               p.near_start.copy(), p.xi.copy()]
+        p.xi[:] = xi0
+        return out
     g, p, c, run, acc = args
     xi0 = p.xi.copy()
     acc[:] = 0.0
@@ -165,13 +186,13 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
     ap.add_argument("--scene", default="settled", choices=SCENES,
-                    help="--kernel step only: the scene whose steps are timed")
+                    help="--kernel step or split only: the scene whose state is timed")
     a = ap.parse_args()
     numba.set_num_threads(a.threads)
     study = study_from_dict(bench_study(4000))
     bed = bench_bed(study, a.bed)
-    e = bench_engine(study, bed)
-    e.run(300)
+    e = bench_engine(study, bed, a.scene if a.kernel == "split" else "settled")
+    e.run(3000 if a.kernel == "split" and a.scene == "discharge" else 300)
     with tempfile.TemporaryDirectory() as tmp:
         if a.kernel == "step":
             versions = {"base": base_step_modules(a.base, Path(tmp)), "new": (stepper, pairs)}
@@ -201,7 +222,7 @@ def main() -> None:
                             for q in ("pos", "vel", "omega"))
     est = replicate_interval(np.array(times["base"]) / np.array(times["new"]))
     print(json.dumps({"kernel": a.kernel, "base": a.base, "threads": a.threads,
-                      "scene": a.scene if a.kernel == "step" else None,
+                      "scene": a.scene if a.kernel in ("step", "split") else None,
                       "rounds": a.rounds, "identical": bool(identical),
                       "base_median_us": float(np.median(times["base"])),
                       "new_median_us": float(np.median(times["new"])),

@@ -51,7 +51,8 @@ def scene(rng, n=400, wide_row=0, alike=False):
     xi = rng.normal(scale=1e-6, size=(len(partner), 3))
     p = Pairs(row_start, partner, xi, np.zeros((len(partner), 3)), np.zeros(len(partner)),
               row_start, np.arange(len(partner), dtype=np.uint32),
-              rows_of(row_start).astype(np.uint32), partner.astype(np.uint32), row_start.copy())
+              rows_of(row_start).astype(np.uint32), partner.astype(np.uint32), row_start.copy(),
+              np.zeros(len(partner), dtype=np.uint8))
     return g, p
 
 
@@ -148,12 +149,14 @@ def test_the_contact_law_loop_vectorises():
 def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
     """pairs.split_near on a squeezed scene: the near pairs are those with gap < the shell, in
     list order, with their rows and partners; every other pair's spring is zeroed and its
-    overlap marked apart, the near ones' kept; the force pass over the near pairs then gives
+    overlap marked apart, the near ones' kept, in 1 to 16 blocks of rows alike (the split runs
+    parallel over the force pass's blocks); the force pass over the near pairs then gives
     what a row-by-row loop over the whole list gives. It also says whether the list is
     outdated now and whether the drift must check it before the next split (cases worked by
     hand from neighbours.list_outdated: two grains' displacements since the build apart by the
     skin, or one grain's by its room to the walls; half the shell more before the next split)."""
     from silostudy.dem.state import Work
+    from silostudy.dem.stepper import accumulator_rows
     g, p = scene(rng)
     c = contact(material(e=0.5, mu=0.3))
     shell, half_skin = 0.05 * RADIUS, 0.1 * RADIUS
@@ -184,13 +187,17 @@ def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
         (0.5 * h * one, 0.4 * h, 1, 1),       # a wall within grain 7's reach
         (0.5 * h * one, 0.7 * h, 0, 1),       # and within it with a quarter h more
         (0.5 * h * one, 0.8 * h, 0, 0))
-    for moved, room, outdated, check in cases:
+    for case, (moved, room, outdated, check) in enumerate(cases):
         p.xi[:], p.half[:] = xi0, half0
+        for a in (p.near, p.near_row, p.near_partner, p.near_start):
+            a[:] = 12345                      # (what a block fails to write shows)
         pos_build = g.pos - moved
         wall_room = np.full(n, np.inf)
         wall_room[7] = room
-        work = Work(np.zeros((n, 6)), np.array([[0, n, n - 1, 0]]), np.zeros((n, 8)),
-                    pos_build, np.zeros((n, 3)),
+        # the split's blocks are the force pass's (one a thread): the same arrays for any count
+        blocks = (1, 2, 3, 7, 16)[case % 5]
+        work = Work(np.zeros((0, 6)), accumulator_rows(p.row_start, p.row_start, p.partner, blocks),
+                    np.zeros((n, 8)), pos_build, np.zeros((n, 3)),
                     np.full(1, 7, dtype=np.int64), wall_room)
         assert pairs.split_near(g, p, run, work) == outdated, (moved.max(), room)
         assert work.check_build[0] == check, (moved.max(), room)

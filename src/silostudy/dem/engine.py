@@ -193,6 +193,7 @@ class Engine:
         self.near_row = np.empty(self.partner.shape[0], dtype=np.uint32)
         self.near_partner = np.empty(self.partner.shape[0], dtype=np.uint32)
         self.near_start = np.empty(self.n + 1, dtype=np.int64)
+        self.near_flag = np.empty(self.partner.shape[0], dtype=np.uint8)
         self.pos_split = np.empty((self.n, 3))
         grains, pairs, work = self.bundles()
         split_near(grains, pairs, self.consts, work)
@@ -207,7 +208,7 @@ class Engine:
                         g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
         pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
                       self.cost_start, self.near,
-                      self.near_row, self.near_partner, self.near_start)
+                      self.near_row, self.near_partner, self.near_start, self.near_flag)
         # one block of rows a thread; the blocks' accumulators follow the list (accumulator_rows)
         acc_rows = accumulator_rows(self.cost_start, self.row_start, self.partner,
                                     numba.get_num_threads())

@@ -56,6 +56,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import prange
 
 from .columns import (ARM_I, ARM_J, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EFF, NEW_XI_X,
                       NEW_XI_Y, NEW_XI_Z, NX, NY, NZ, OVERLAP, R_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z,
@@ -63,6 +64,7 @@ from .columns import (ARM_I, ARM_J, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EF
 from .contact import elastic_energy
 from .jit import kernel
 from .neighbours import list_outdated
+from .state import ROW_HI, ROW_LO
 
 
 @kernel()
@@ -233,32 +235,10 @@ def scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc):
 
 
 @kernel()
-def split_near(g, p, run, work):
-    """The near pairs of the list (p.near, p.near_start): those whose gap is below
-    run.near_shell at the current positions, kept in list order; the positions go to
-    work.pos_split. Sets work.check_build[0] to 1 when the list may be outdated before the next
-    split, while every grain stays within half the shell of where it is now (the drift checks
-    it then, and only then; silostudy.dem.neighbours.list_outdated). Returns 1 when the list is
-    outdated now (the step that splits may be one that the drift did not check), else 0.
-
-    Until some grain has moved more than half the shell from pos_split (the drift counts them),
-    no other pair of the list can touch, so the force pass visits the near pairs only. A pair
-    left out is apart now: its spring is zeroed (and its stored overlap marked apart), as the
-    force pass would have done at these positions. The same contacts in the same order
-    whatever the split's schedule, so a run does not depend on when the list was split."""
-    pos = g.pos
-    radius = g.radius
-    row_start = p.row_start
-    partner = p.partner
-    near = p.near
-    near_row = p.near_row
-    near_partner = p.near_partner
-    near_start = p.near_start
-    pair_xi = p.xi
-    half = p.half
-    store = run.store
-    shell = run.near_shell
-    pos_split = work.pos_split
+def _split_one_block(pos, radius, shell, row_start, partner, pair_xi, half, store, near,
+                     near_row, near_partner, near_start, pos_split):
+    """split_near's compaction in one pass: each pair to the next free place, kept (the place
+    taken) only when it is near."""
     n = pos.shape[0]
     m = 0
     for i in range(n):
@@ -283,6 +263,92 @@ def split_near(g, p, run, work):
         for d in range(3):
             pos_split[i, d] = pos[i, d]
     near_start[n] = m
+
+
+@kernel(parallel=True)
+def _split_in_blocks(rows, pos, radius, shell, row_start, partner, pair_xi, half, store, near,
+                     near_row, near_partner, near_start, near_flag, pos_split):
+    """split_near's compaction over the blocks of rows `rows` (Work.acc_rows) in parallel, in
+    two passes: each block tests its pairs into near_flag and counts its near ones; then, from
+    where the blocks before it end, each writes its near pairs in list order."""
+    blocks = rows.shape[0]
+    count = np.zeros(blocks + 1, dtype=np.int64)
+    for b in prange(blocks):
+        m = 0
+        for i in range(rows[b, ROW_LO], rows[b, ROW_HI]):
+            for k in range(np.uint64(row_start[i]), np.uint64(row_start[i + 1])):
+                j = np.uint32(partner[k])     # (unsigned: see Pairs.near)
+                dx = pos[i, 0] - pos[j, 0]
+                dy = pos[i, 1] - pos[j, 1]
+                dz = pos[i, 2] - pos[j, 2]
+                reach = radius[i] + radius[j] + shell
+                flag = not dx * dx + dy * dy + dz * dz >= reach * reach    # (a NaN is near)
+                near_flag[k] = flag
+                m += flag
+                if not flag:
+                    pair_xi[k, 0] = 0.0
+                    pair_xi[k, 1] = 0.0
+                    pair_xi[k, 2] = 0.0
+                    if store:
+                        half[k] = -1.0
+            for d in range(3):
+                pos_split[i, d] = pos[i, d]
+        count[b + 1] = m
+    for b in range(blocks):
+        count[b + 1] += count[b]
+    for b in prange(blocks):
+        m = count[b]
+        end = count[b + 1]
+        for i in range(rows[b, ROW_LO], rows[b, ROW_HI]):
+            near_start[i] = m
+            for k in range(np.uint64(row_start[i]), np.uint64(row_start[i + 1])):
+                if m < end:     # (after the block's last near pair: the next block's places)
+                    near[m] = k
+                    near_row[m] = i
+                    near_partner[m] = partner[k]
+                m += near_flag[k]
+    near_start[row_start.shape[0] - 1] = count[blocks]
+
+
+@kernel()
+def split_near(g, p, run, work):
+    """The near pairs of the list (p.near, p.near_start): those whose gap is below
+    run.near_shell at the current positions, kept in list order; the positions go to
+    work.pos_split. Sets work.check_build[0] to 1 when the list may be outdated before the next
+    split, while every grain stays within half the shell of where it is now (the drift checks
+    it then, and only then; silostudy.dem.neighbours.list_outdated). Returns 1 when the list is
+    outdated now (the step that splits may be one that the drift did not check), else 0.
+
+    Until some grain has moved more than half the shell from pos_split (the drift counts them),
+    no other pair of the list can touch, so the force pass visits the near pairs only. A pair
+    left out is apart now: its spring is zeroed (and its stored overlap marked apart), as the
+    force pass would have done at these positions. The same contacts in the same order
+    whatever the split's schedule, so a run does not depend on when the list was split.
+
+    With more than one block of rows (work.acc_rows: the force pass's, one a thread), in
+    parallel over them (_split_in_blocks); the same arrays whatever the blocks."""
+    pos = g.pos
+    radius = g.radius
+    row_start = p.row_start
+    partner = p.partner
+    near = p.near
+    near_row = p.near_row
+    near_partner = p.near_partner
+    near_start = p.near_start
+    pair_xi = p.xi
+    half = p.half
+    store = run.store
+    shell = run.near_shell
+    pos_split = work.pos_split
+    n = pos.shape[0]
+    rows = work.acc_rows
+    blocks = rows.shape[0]
+    if blocks == 1:
+        _split_one_block(pos, radius, shell, row_start, partner, pair_xi, half, store, near,
+                         near_row, near_partner, near_start, pos_split)
+    else:
+        _split_in_blocks(rows, pos, radius, shell, row_start, partner, pair_xi, half, store,
+                         near, near_row, near_partner, near_start, p.near_flag, pos_split)
     now, soon = list_outdated(pos, work.pos_build, work.wall_room, run.limit2, 0.5 * shell)
     work.check_build[0] = soon
     return now

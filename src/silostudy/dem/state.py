@@ -58,6 +58,7 @@ class Pairs(NamedTuple):
     near_partner: np.ndarray  # (pairs,) uint32: partner j of each near pair
     near_start: np.ndarray   # (n + 1,) int64: row i's near pairs are near[near_start[i]:
     #                          near_start[i + 1]]
+    near_flag: np.ndarray    # (pairs,) uint8: scratch of the split, 1 where a pair is near
 
 
 class Run(NamedTuple):
@@ -78,6 +79,14 @@ class Run(NamedTuple):
     track: bool              # book dissipated energy (energy output)
 
 
+#: the columns of Work.acc_rows, one row a block of rows (a thread's share of the force pass and
+#: of the split into near pairs): its rows lo..hi-1 of the list, the last row that its pairs
+#: reach (their largest partner j, or hi - 1), and where its accumulator starts: grain i's sums
+#: of block b are Work.acc[acc_rows[b, ACC_OFFSET] + i] for lo <= i <= last
+#: (silostudy.dem.stepper.accumulator_rows)
+ROW_LO, ROW_HI, ROW_LAST, ACC_OFFSET = range(4)
+
+
 class Work(NamedTuple):
     """Scratch space, reused from call to call."""
 
@@ -85,7 +94,7 @@ class Work(NamedTuple):
     #                          one after another, each only over the rows its pairs reach
     #                          (silostudy.dem.stepper.accumulator_rows); zero between passes
     acc_rows: np.ndarray     # (blocks, 4) int64: each block's rows and where its accumulator
-    #                          lies in acc (silostudy.dem.stepper.ROW_LO ... ACC_OFFSET)
+    #                          lies in acc (ROW_LO ... ACC_OFFSET above)
     wall_acc: np.ndarray     # (n, walls.WALL_SUMS): each grain's wall force, torque, dissipation
     pos_build: np.ndarray    # (n, 3) m: positions at the last list build
     pos_split: np.ndarray    # (n, 3) m: positions at the last split into near pairs

@@ -31,6 +31,7 @@ from .integrate import drift, rotate_quaternions
 from .jit import kernel
 from .neighbours import list_outdated
 from .pairs import pair_block, split_near
+from .state import ACC_OFFSET, ROW_HI, ROW_LAST, ROW_LO
 from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
                     wall_block)
 
@@ -60,12 +61,6 @@ def block_first_row(b, blocks, cost_start):
     if b >= blocks:
         return n
     return min(n, np.searchsorted(cost_start, b * cost_start[n] // blocks))
-
-
-#: the columns of Work.acc_rows, one row a block: its rows lo..hi-1 of the list, the last row
-#: that its pairs reach (their largest partner j, or hi - 1), and where its accumulator starts:
-#: grain i's sums of block b are Work.acc[acc_rows[b, ACC_OFFSET] + i] for lo <= i <= last
-ROW_LO, ROW_HI, ROW_LAST, ACC_OFFSET = range(4)
 
 
 @kernel()
