@@ -188,7 +188,7 @@ def drift_loop(reps, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv
             moved += drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
                            inv_inertia, pos_split, 1.0)
         if check:
-            moved += list_outdated(pos, pos_build, wall_room, 1.0, 0.0)[0]
+            moved += list_outdated(pos, pos_build, wall_room, 1.0, 0.0, 1)[0]
     return moved
 
 

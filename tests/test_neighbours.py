@@ -143,7 +143,7 @@ def test_a_list_said_current_misses_no_contact(rng):
             if alike:
                 moved[:] = moved[k]
         pos = pos_build + moved
-        now, soon = list_outdated(pos, pos_build, room, limit2, pad)
+        now, soon = list_outdated(pos, pos_build, room, limit2, pad, 1)
         if attack and over > 1 and not later:
             attacks_caught += bool(now) and missed(pos) > 0
         if now:
@@ -154,8 +154,42 @@ def test_a_list_said_current_misses_no_contact(rng):
             step = rng.normal(size=(n, 3))
             step *= pad * rng.uniform(0, 1, (n, 1)) / np.linalg.norm(step, axis=1)[:, None]
             step[np.any(straight != 0, axis=1)] = 0.0
-            assert list_outdated(pos + step + straight, pos_build, room, limit2, pad)[0] == 0
+            assert list_outdated(pos + step + straight, pos_build, room, limit2, pad, 1)[0] == 0
             assert missed(pos + step + straight) == 0, trial
             soon_checked += 1
     assert kept_longer > 8 and attacks_caught > 20 and soon_checked > 10, (
         kept_longer, attacks_caught, soon_checked)
+
+
+def test_the_lists_test_in_blocks_answers_as_in_one(rng):
+    """neighbours.list_outdated over 2 to 7 blocks of grains in parallel gives the answers of
+    one block (its bounds are minima, maxima and ors): on beds carried along, spread and shot
+    through, at the skin where one block's answer flips (found by bisection to 1e-12), so that
+    any change in the bounds that decide it shows; and with grains near a wall."""
+    from silostudy.dem.neighbours import list_outdated
+    n, pad = 6000, 5e-5
+    for trial in range(24):
+        pos_build = rng.uniform(0.0, 0.05, (n, 3))
+        moved = rng.normal(scale=rng.choice([1e-5, 4e-5]), size=(n, 3))
+        moved += rng.normal(scale=rng.choice([0.0, 2e-4]), size=3)     # carried alike
+        shot = rng.integers(0, n, rng.integers(0, 3))
+        moved[shot] += rng.normal(scale=1e-4, size=(len(shot), 3))
+        room = np.full(n, np.inf)
+        if trial % 3 == 0:
+            room[rng.integers(0, n, 4)] = rng.uniform(1e-4, 3e-4, 4)
+        pos = pos_build + moved
+
+        def answers(skin, blocks):
+            return list_outdated(pos, pos_build, room, (0.5 * skin) ** 2, pad, blocks)
+
+        for which in (0, 1):                  # the skin at which now, then soon, flips
+            lo, hi = 1e-6, 1e-2               # outdated at lo, current at hi
+            assert answers(lo, 1)[which] == 1
+            if answers(hi, 1)[which] == 1:    # (a wall decides alone: any skin)
+                continue
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if answers(mid, 1)[which] else (lo, mid)
+            for blocks in (2, 3, 5, 7):
+                assert answers(lo, blocks) == answers(lo, 1), (trial, which, blocks)
+                assert answers(hi, blocks) == answers(hi, 1), (trial, which, blocks)

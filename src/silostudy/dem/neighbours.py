@@ -72,30 +72,17 @@ def cell_sort(pos, cell_size):
     return order, cell_of_sorted, cell_start, origin, dims
 
 
-@kernel()
-def list_outdated(pos, pos_build, wall_room, limit2, pad):
-    """Whether the list built at pos_build may miss a contact: (now, soon), 1 or 0 each: at the
-    positions pos, and at any positions within `pad` (m) of them, grain by grain (soon = 0
-    promises now = 0 there: the rebuilds fall where `now` first says 1, however often it is
-    asked). limit2 is (half the skin)^2 (Run.limit2).
-
-    A pair left out of the list was at least a skin apart at the build, so it touches only once
-    |d_i - d_j| >= skin, d the grains' displacements since the build. For any point c,
-    |d_i - d_j| <= |d_i - c| + |d_j - c| <= 2 max_k |d_k - c|: with c = 0 the usual test (some
-    grain moved half the skin); with c the centre of the box that holds every d, a test that a
-    flow carrying many grains alike (the jet below an orifice) passes for longer: it moves the
-    displacements' cloud more than it widens it. A grain reaches a wall not marked near it only
-    once |d_i| >= wall_room[i] (silostudy.dem.walls.walls_near).
-
-    Within `pad` more, max |d - 0| grows by at most pad, and max |d - c| by pad plus the shift of
-    the box's centre (at most pad along each axis: sqrt(3) pad)."""
-    n = pos.shape[0]
+@kernel(inline="always")
+def _displacements(lo, hi, pos, pos_build, wall_room, pad):
+    """Over grains lo..hi-1: the box of the displacements since the build (lo0, hi0, lo1, hi1,
+    lo2, hi2), the largest squared displacement, and whether a grain reaches a wall not marked
+    near it now and within `pad` more (1 or 0 each)."""
     lo0 = lo1 = lo2 = np.inf
     hi0 = hi1 = hi2 = -np.inf
     far2 = 0.0
     wall_now = 0
     wall_soon = 0
-    for i in range(n):
+    for i in range(lo, hi):
         d0 = pos[i, 0] - pos_build[i, 0]
         d1 = pos[i, 1] - pos_build[i, 1]
         d2 = pos[i, 2] - pos_build[i, 2]
@@ -111,15 +98,87 @@ def list_outdated(pos, pos_build, wall_room, limit2, pad):
         wall_now |= 1 if moved2 >= room * room else 0
         room -= pad * (1.0 + 1e-6)       # (a margin for the rounding: see `limit` below)
         wall_soon |= 1 if room <= 0.0 or moved2 >= room * room else 0
-    c0 = 0.5 * (lo0 + hi0)
-    c1 = 0.5 * (lo1 + hi1)
-    c2 = 0.5 * (lo2 + hi2)
+    return lo0, hi0, lo1, hi1, lo2, hi2, far2, wall_now, wall_soon
+
+
+@kernel(inline="always")
+def _spread(lo, hi, pos, pos_build, c0, c1, c2):
+    """The largest squared distance of grains lo..hi-1's displacements from (c0, c1, c2)."""
     spread2 = 0.0
-    for i in range(n):
+    for i in range(lo, hi):
         e0 = pos[i, 0] - pos_build[i, 0] - c0
         e1 = pos[i, 1] - pos_build[i, 1] - c1
         e2 = pos[i, 2] - pos_build[i, 2] - c2
         spread2 = max(spread2, e0 * e0 + e1 * e1 + e2 * e2)
+    return spread2
+
+
+@kernel(parallel=True)
+def list_outdated(pos, pos_build, wall_room, limit2, pad, blocks):
+    """Whether the list built at pos_build may miss a contact: (now, soon), 1 or 0 each: at the
+    positions pos, and at any positions within `pad` (m) of them, grain by grain (soon = 0
+    promises now = 0 there: the rebuilds fall where `now` first says 1, however often it is
+    asked). limit2 is (half the skin)^2 (Run.limit2).
+
+    A pair left out of the list was at least a skin apart at the build, so it touches only once
+    |d_i - d_j| >= skin, d the grains' displacements since the build. For any point c,
+    |d_i - d_j| <= |d_i - c| + |d_j - c| <= 2 max_k |d_k - c|: with c = 0 the usual test (some
+    grain moved half the skin); with c the centre of the box that holds every d, a test that a
+    flow carrying many grains alike (the jet below an orifice) passes for longer: it moves the
+    displacements' cloud more than it widens it. A grain reaches a wall not marked near it only
+    once |d_i| >= wall_room[i] (silostudy.dem.walls.walls_near).
+
+    Within `pad` more, max |d - 0| grows by at most pad, and max |d - c| by pad plus the shift of
+    the box's centre (at most pad along each axis: sqrt(3) pad).
+
+    In parallel over `blocks` blocks of grains (one a thread; fewer where a block would hold
+    under 1024 grains): the bounds are minima, maxima and ors, exact in any order, so the answer
+    is the same for any count."""
+    n = pos.shape[0]
+    blocks = max(1, min(blocks, n // 1024))
+    if blocks == 1:
+        lo0, hi0, lo1, hi1, lo2, hi2, far2, wall_now, wall_soon = _displacements(
+            0, n, pos, pos_build, wall_room, pad)
+    else:
+        part = np.empty((blocks, 9))
+        for b in prange(blocks):
+            a0, b0, a1, b1, a2, b2, f2, wn, ws = _displacements(
+                b * n // blocks, (b + 1) * n // blocks, pos, pos_build, wall_room, pad)
+            part[b, 0] = a0
+            part[b, 1] = b0
+            part[b, 2] = a1
+            part[b, 3] = b1
+            part[b, 4] = a2
+            part[b, 5] = b2
+            part[b, 6] = f2
+            part[b, 7] = wn
+            part[b, 8] = ws
+        lo0, hi0, lo1, hi1, lo2, hi2, far2, now_b, soon_b = part[0]
+        for b in range(1, blocks):
+            lo0 = min(lo0, part[b, 0])
+            hi0 = max(hi0, part[b, 1])
+            lo1 = min(lo1, part[b, 2])
+            hi1 = max(hi1, part[b, 3])
+            lo2 = min(lo2, part[b, 4])
+            hi2 = max(hi2, part[b, 5])
+            far2 = max(far2, part[b, 6])
+            now_b = max(now_b, part[b, 7])
+            soon_b = max(soon_b, part[b, 8])
+        wall_now = int(now_b)
+        wall_soon = int(soon_b)
+    c0 = 0.5 * (lo0 + hi0)
+    c1 = 0.5 * (lo1 + hi1)
+    c2 = 0.5 * (lo2 + hi2)
+    if blocks == 1:
+        spread2 = _spread(0, n, pos, pos_build, c0, c1, c2)
+    else:
+        spreads = np.empty(blocks)
+        for b in prange(blocks):
+            spreads[b] = _spread(b * n // blocks, (b + 1) * n // blocks, pos, pos_build, c0, c1,
+                                 c2)
+        spread2 = spreads[0]
+        for b in range(1, blocks):
+            spread2 = max(spread2, spreads[b])
     far = math.sqrt(far2)
     spread = math.sqrt(spread2)
     skin = 2.0 * math.sqrt(limit2)

@@ -349,7 +349,8 @@ def split_near(g, p, run, work):
     else:
         _split_in_blocks(rows, pos, radius, shell, row_start, partner, pair_xi, half, store,
                          near, near_row, near_partner, near_start, p.near_flag, pos_split)
-    now, soon = list_outdated(pos, work.pos_build, work.wall_room, run.limit2, 0.5 * shell)
+    now, soon = list_outdated(pos, work.pos_build, work.wall_room, run.limit2, 0.5 * shell,
+                              blocks)
     work.check_build[0] = soon
     return now
 

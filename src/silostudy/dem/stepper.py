@@ -209,6 +209,7 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
     dt = run.dt
     limit2 = run.limit2
     near_limit2 = run.near_limit2
+    blocks = work.acc_rows.shape[0]
     done = 0
     splits = 0
     shifted = 0
@@ -221,7 +222,7 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
                                      inv_mass, inv_inertia, pos_split, near_limit2)
             if g.quat.shape[0] > 0:
                 rotate_quaternions(g.quat, omega, dt)
-            if check and list_outdated(pos, pos_build, wall_room, limit2, 0.0)[0] != 0:
+            if check and list_outdated(pos, pos_build, wall_room, limit2, 0.0, blocks)[0] != 0:
                 return done, True, splits
             if shifted > 0:
                 splits += 1
