@@ -12,7 +12,7 @@ of the accumulators per grain, walls, gravity), the same without walls, the drif
 steps make it, and with the test of the list that follows it on the steps the last split
 asked for: silostudy.dem.neighbours.list_outdated), the split of the list
 into near pairs (silostudy.dem.pairs.split_near), and whole steps (with their list rebuilds and
-splits). Prints microseconds per step and nanoseconds per contact, the cost of a near pair, of
+splits; best of 5 rounds of 5 x `--repeats` steps, as the parts are best of 5). Prints microseconds per step and nanoseconds per contact, the cost of a near pair, of
 a list pair's share and of a grain-wall candidate (the last two: the ratio that
 silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a split come in.
 --law-asm prints instead what the vectorised contact law (silostudy.dem.columns.contact_law,
@@ -287,11 +287,14 @@ def main() -> None:
            "near_pairs_per_grain": int(p.near_start[-1]) / e.n}
     for name, call in parts.items():
         out[name] = best_seconds(call, a.repeats) * 1e6
+    # whole steps as the parts, best of 5 rounds; each round long enough to hold its rebuilds
+    # (~5 at the standard bed's 200 steps a rebuild), so that the best round is not one
+    # without any
     steps = 5 * a.repeats
-    rebuild0, t_cpu = e.rebuild_seconds, time.thread_time()
+    rebuild0 = e.rebuild_seconds
     counts0 = e.rebuilds, e.splits
-    e.run(steps)
-    out["step"] = (time.thread_time() - t_cpu) / steps * 1e6
+    out["step"] = best_seconds(e.run, steps, rounds=5) * 1e6
+    steps = 5 * steps + 1      # (and best_seconds' first, warm-up step)
     out["rebuilds per step (wall clock)"] = (e.rebuild_seconds - rebuild0) / steps * 1e6
     out["steps a rebuild"] = steps / max(e.rebuilds - counts0[0], 1)
     out["steps a split"] = steps / max(e.splits - counts0[1], 1)
