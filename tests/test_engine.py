@@ -371,3 +371,28 @@ def test_two_threads_repeat_bit_for_bit_and_agree_with_one_to_round_off(rng):
             numba.set_num_threads(1)
     for one, two in zip(forces[1], forces[2]):
         np.testing.assert_allclose(two, one, rtol=0, atol=1e-12 * np.abs(one).max())
+
+
+def test_a_free_spinning_grain_turns_its_orientation_by_its_spin_times_the_time():
+    """Orientation quaternions (a scene that asks for them): free grains spinning at constant
+    w (no contact, no gravity, so no torque) turn by |w| t about w: q = (cos(|w| t / 2),
+    sin(|w| t / 2) w / |w|) to round-off after 2000 steps, at 1 and 2 threads alike, bit for
+    bit (each grain's rotation is its own)."""
+    import numba
+    pos = [[0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.0, 0.05, 0.0], [0.05, 0.05, 0.0]]
+    w = np.array([[0.0, 0.0, 10.0], [3.0, -4.0, 0.0], [0.0, 0.0, 0.0], [1.0, 2.0, 2.0]])
+    t = 2000 * 1e-5
+    spin = np.linalg.norm(w, axis=1)
+    axis = np.divide(w, spin[:, None], out=np.zeros_like(w), where=spin[:, None] > 0)
+    want = np.column_stack([np.cos(0.5 * spin * t), np.sin(0.5 * spin * t)[:, None] * axis])
+    got = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        try:
+            e = engine(pos, material(), dt=1e-5, omega=w, orientations=True)
+            e.run(2000)
+            got.append(e.g["quat"][np.argsort(e.ids)])
+        finally:
+            numba.set_num_threads(1)
+    np.testing.assert_allclose(got[0], want, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(got[1], got[0])

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 
+from numba import prange
+
 from .jit import kernel
 
 
@@ -43,11 +45,12 @@ def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_ine
     return 1 if shifted > near_limit2 else 0
 
 
-@kernel()
+@kernel(parallel=True)
 def rotate_quaternions(quat, omega, dt):
-    """q(t+dt) = exp(dt/2 w) q(t) with w the half-step angular velocity (space frame), renormalised."""
+    """q(t+dt) = exp(dt/2 w) q(t) with w the half-step angular velocity (space frame), renormalised
+    (each grain's alone: in parallel over the grains)."""
     n = quat.shape[0]
-    for i in range(n):
+    for i in prange(n):
         wx = omega[i, 0]
         wy = omega[i, 1]
         wz = omega[i, 2]
