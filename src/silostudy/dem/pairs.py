@@ -234,6 +234,27 @@ def scatter_rows(first, last, m, g, p, run, cols, pair, pair_j, acc):
             g.dissipated[i] += diss
 
 
+@kernel(inline="always")
+def _near(i, j, pos, radius, shell):
+    """Whether grains i and j (j unsigned: see Pairs.near) have a gap below `shell` (a NaN is
+    near)."""
+    dx = pos[i, 0] - pos[j, 0]
+    dy = pos[i, 1] - pos[j, 1]
+    dz = pos[i, 2] - pos[j, 2]
+    reach = radius[i] + radius[j] + shell
+    return not dx * dx + dy * dy + dz * dz >= reach * reach
+
+
+@kernel(inline="always")
+def _part(k, pair_xi, half, store):
+    """Pair k is apart: its spring zeroed, its stored overlap (contact output) marked apart."""
+    pair_xi[k, 0] = 0.0
+    pair_xi[k, 1] = 0.0
+    pair_xi[k, 2] = 0.0
+    if store:
+        half[k] = -1.0
+
+
 @kernel()
 def _split_one_block(pos, radius, shell, row_start, partner, pair_xi, half, store, near,
                      near_row, near_partner, near_start, pos_split):
@@ -245,21 +266,13 @@ def _split_one_block(pos, radius, shell, row_start, partner, pair_xi, half, stor
         near_start[i] = m
         for k in range(np.uint64(row_start[i]), np.uint64(row_start[i + 1])):
             j = np.uint32(partner[k])     # (unsigned: see Pairs.near)
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
-            dz = pos[i, 2] - pos[j, 2]
-            reach = radius[i] + radius[j] + shell
             near[m] = k
             near_row[m] = i
             near_partner[m] = j
-            if not dx * dx + dy * dy + dz * dz >= reach * reach:    # (a NaN is near)
+            if _near(i, j, pos, radius, shell):
                 m += 1
             else:
-                pair_xi[k, 0] = 0.0
-                pair_xi[k, 1] = 0.0
-                pair_xi[k, 2] = 0.0
-                if store:
-                    half[k] = -1.0
+                _part(k, pair_xi, half, store)
         for d in range(3):
             pos_split[i, d] = pos[i, d]
     near_start[n] = m
@@ -277,20 +290,11 @@ def _split_in_blocks(rows, pos, radius, shell, row_start, partner, pair_xi, half
         m = 0
         for i in range(rows[b, ROW_LO], rows[b, ROW_HI]):
             for k in range(np.uint64(row_start[i]), np.uint64(row_start[i + 1])):
-                j = np.uint32(partner[k])     # (unsigned: see Pairs.near)
-                dx = pos[i, 0] - pos[j, 0]
-                dy = pos[i, 1] - pos[j, 1]
-                dz = pos[i, 2] - pos[j, 2]
-                reach = radius[i] + radius[j] + shell
-                flag = not dx * dx + dy * dy + dz * dz >= reach * reach    # (a NaN is near)
+                flag = _near(i, np.uint32(partner[k]), pos, radius, shell)
                 near_flag[k] = flag
                 m += flag
                 if not flag:
-                    pair_xi[k, 0] = 0.0
-                    pair_xi[k, 1] = 0.0
-                    pair_xi[k, 2] = 0.0
-                    if store:
-                        half[k] = -1.0
+                    _part(k, pair_xi, half, store)
             for d in range(3):
                 pos_split[i, d] = pos[i, d]
         count[b + 1] = m
