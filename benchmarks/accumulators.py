@@ -168,7 +168,8 @@ def main() -> None:
     numba.set_num_threads(1)
     e = bench_engine(study, bed)
     e.run(300)
-    out = {"layout_settled_4000": layout(e), f"layout_lattice_{a.large}": layout(large_engine(a.large))}
+    out = {"layout_settled_4000": layout(e),
+           f"layout_lattice_{a.large}": layout(large_engine(a.large))}
     passes = force_pass(e, 16)
     for run in passes.values():
         run(2)                                            # compile

@@ -5,15 +5,17 @@
 
 The standard benchmark bed (silostudy.bench.bench_study, filled once into a temporary folder,
 or read from --bed), settled, or with --scene discharge the discharge scene of
-compare_liggghts.py (orifice open, bottom turning, sink below) after 3000 steps of flow; then, best of 5 rounds of `--repeats` calls, in thread CPU time (so that
-another process on the core does not count): the grain-grain pass alone (pair_block over all
+compare_liggghts.py (orifice open, bottom turning, sink below) after 3000 steps of flow; then,
+best of 5 rounds of `--repeats` calls, in thread CPU time (so that another process on the core
+does not count): the grain-grain pass alone (pair_block over all
 rows), the grain-wall pass alone (wall_block over all rows), the whole force pass (pairs, the sum
 of the accumulators per grain, walls, gravity), the same without walls, the drift (as most
 steps make it, and with the test of the list that follows it on the steps the last split
 asked for: silostudy.dem.neighbours.list_outdated), the split of the list
 into near pairs (silostudy.dem.pairs.split_near), and whole steps (with their list rebuilds and
-splits; best of 5 rounds of 5 x `--repeats` steps, as the parts are best of 5). Prints microseconds per step and nanoseconds per contact, the cost of a near pair, of
-a list pair's share and of a grain-wall candidate (the last two: the ratio that
+splits; best of 5 rounds of 5 x `--repeats` steps, as the parts are best of 5). Prints
+microseconds per step and nanoseconds per contact, the cost of a near pair, of a list pair's
+share and of a grain-wall candidate (the last two: the ratio that
 silostudy.dem.stepper.WALL_WEIGHT rounds), and how many steps a rebuild and a split come in.
 --law-asm prints instead what the vectorised contact law (silostudy.dem.columns.contact_law,
 alike grains, no energy books) compiles to on this machine: its vector instructions, square
