@@ -16,7 +16,8 @@ core, silostudy.dem.stepper.accumulator_rows) against each holding all n (the la
    forces bit for bit (tests/test_engine.py); this checks it on the final states of the steps.
 3. Memory: peak RSS a grain at --rss-threads threads (more than this machine's CPUs is fine:
    memory only), between lattice beds of 30144 and 1e5 grains (scaling.py's beds, 20 steps),
-   each bed and layout in a process of its own (NUMBA_NUM_THREADS set to the count).
+   each bed and layout in a process of its own (NUMBA_NUM_THREADS set to the count), after one
+   that fills Numba's cache (a process that compiles peaks at the compiler's memory).
 """
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ import time
 import numba
 import numpy as np
 
-from silostudy.bench import bench_bed, bench_engine, bench_study
+from silostudy.bench import bench_bed, bench_engine, bench_study, lattice_engine, scaled_study
 from silostudy.dem import engine as engine_module
 from silostudy.dem.stepper import (ACC_OFFSET, ROW_LAST, accumulator_rows, accumulator_size,
                                    compute_forces)
@@ -58,19 +59,6 @@ def layout(e) -> dict:
         out[blocks] = {"rows": rows, "bytes_a_grain": 48 * rows / e.n,
                        "full_bytes_a_grain": 48 * blocks}
     return out
-
-
-def large_engine(n: int):
-    """A lattice bed of n grains in the paper's silo (its list built, not settled)."""
-    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
-    from silostudy.silo.protocol import silo_engine
-
-    rc = 0.095
-    doc = bench_study(n)
-    doc["silo"] = {"radius": rc, "height": 1.5}
-    study = study_from_dict(doc)
-    pos = lattice_in_cylinder(n, study.radius, rc, study.silo_height, 1)
-    return silo_engine(study, pos, None, None, silo_walls(rc))
 
 
 def in_turns(runs: dict, rounds: int, calls: int) -> dict:
@@ -122,25 +110,19 @@ def steps(engines: dict):
 
 def one_rss(n: int, threads: int, name: str) -> float:
     """Peak RSS (MB) of a process that runs 20 steps of scaling.py's lattice bed of n grains."""
-    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
-    from silostudy.silo.protocol import silo_engine
-
     numba.set_num_threads(threads)
     if name == "full":
         engine_module.accumulator_rows = full_rows
-    rc = 0.0475 * (n / 4000) ** (1 / 3)
-    doc = bench_study(n)
-    doc["silo"] = {"radius": rc, "height": max(0.1, 4.0 * rc)}
-    study = study_from_dict(doc)
-    e = silo_engine(study, lattice_in_cylinder(n, study.radius, rc, study.silo_height, 1), None,
-                    None, silo_walls(rc))
-    e.run(20)
+    lattice_engine(scaled_study(n)).run(20)
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def rss_a_grain(threads: int) -> dict:
     """KB a grain of each layout between 30144 and 1e5 grains at `threads` threads."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    # a first process fills Numba's cache: one that compiles peaks at its compiler's memory
+    subprocess.run([sys.executable, __file__, "--one-rss", f"30144,{threads},reached"], env=env,
+                   check=True, capture_output=True)
     out = {}
     for name in ("full", "reached"):
         mb = [float(subprocess.run([sys.executable, __file__, "--one-rss", f"{n},{threads},{name}"],
@@ -169,7 +151,7 @@ def main() -> None:
     e = bench_engine(study, bed)
     e.run(300)
     out = {"layout_settled_4000": layout(e),
-           f"layout_lattice_{a.large}": layout(large_engine(a.large))}
+           f"layout_lattice_{a.large}": layout(lattice_engine(scaled_study(a.large, 0.095)))}
     passes = force_pass(e, 16)
     for run in passes.values():
         run(2)                                            # compile

@@ -24,16 +24,13 @@ def one_point(n: int, steps: int, settle: bool) -> list[dict]:
     """Rates for 1 and 2 threads on one bed of n grains (filled with 2 threads)."""
     import numba
 
-    from silostudy.bench import bench_bed, bench_study, best_rate
-    from silostudy.silo.config import study_from_dict
+    from silostudy.bench import bench_bed, best_rate, scaled_study
     from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
     from silostudy.silo.protocol import silo_engine
 
     numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
-    doc = bench_study(n)
-    rc = 0.0475 * (n / 4000) ** (1 / 3)
-    doc["silo"] = {"radius": rc, "height": max(0.1, 4.0 * rc)}
-    study = study_from_dict(doc)
+    study = scaled_study(n)
+    rc = study.silo_radius
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     if settle:
         filled = bench_bed(study)

@@ -36,6 +36,28 @@ def bench_study(n: int, skin: float = 0.1) -> dict:
     }
 
 
+def scaled_study(n: int, silo_radius: float | None = None):
+    """The benchmark study for N grains in a silo of `silo_radius` (m; by default scaled as
+    N^(1/3) from 4.75 cm at N = 4000, so every bed has the same shape), 4 radii tall (at least
+    0.1 m): the beds of benchmarks/scaling.py."""
+    from .silo.config import study_from_dict
+
+    rc = silo_radius if silo_radius is not None else 0.0475 * (n / 4000) ** (1 / 3)
+    doc = bench_study(n)
+    doc["silo"] = {"radius": rc, "height": max(0.1, 4.0 * rc)}
+    return study_from_dict(doc)
+
+
+def lattice_engine(study):
+    """The closed silo of `study` with its grains on the fill's lattice (seed 1), unsettled: a
+    bed for memory and rough rates at sizes too large to fill."""
+    from .silo.geometry import lattice_in_cylinder, silo_walls
+    from .silo.protocol import silo_engine
+
+    pos = lattice_in_cylinder(study.count, study.radius, study.silo_radius, study.silo_height, 1)
+    return silo_engine(study, pos, None, None, silo_walls(study.silo_radius))
+
+
 #: the benchmark scenes
 SCENES = ("settled", "discharge")
 #: the discharge scene: orifice diameter (m), bottom's rotation frequency (Hz), sink depth (in d)

@@ -217,10 +217,10 @@ class Engine:
             work = Work(np.zeros((0, 6)), acc_rows, np.zeros((self.n, WALL_SUMS)),
                         self.pos_build, self.pos_split, np.ones(1, dtype=np.int64),
                         self.wall_room)
-        acc = work.acc
-        if acc.shape[0] < accumulator_size(acc_rows):
+        acc, size = work.acc, accumulator_size(acc_rows)
+        if acc.shape[0] < size:
             # (zero between passes whatever the layout: a smaller one reuses it)
-            acc = np.zeros((accumulator_size(acc_rows) + self.n // 16, 6))
+            acc = np.zeros((size + self.n // 16, 6))
         self._work = work._replace(acc=acc, acc_rows=acc_rows, pos_build=self.pos_build,
                                    pos_split=self.pos_split, wall_room=self.wall_room)
         return grains, pairs, self._work
