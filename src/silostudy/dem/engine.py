@@ -136,7 +136,9 @@ class Engine:
         self._mark_walls_near()
 
     # ---------------------------------------------------------------- kernels
-    def _rebuild(self) -> None:
+    def _rebuild(self) -> tuple[Grains, Pairs, Work]:
+        """A new neighbour list (the grains below the sink removed, the rest re-sorted by cell);
+        returns the bundles over the new arrays (those the split was made with)."""
         started = time.perf_counter()
         g = self.g
         keep = None
@@ -146,7 +148,7 @@ class Engine:
                 self.removed_ids.extend(g["ids"][below].tolist())
                 self.dissipated_removed += float(g["dissipated"][below].sum())
                 keep = np.nonzero(~below)[0]
-        pos = g["pos"] if keep is None else g["pos"][keep]
+        pos = g["pos"] if keep is None else reordered(g["pos"], keep)   # (NumPy's [keep]: ~60 us)
         cell = 2.0 * float(g["radius"].max(initial=0.0)) + self.skin
         order, cell_of, cell_start, _origin, dims = cell_sort(pos, max(cell, 1e-12))
         full = order if keep is None else keep[order]
@@ -163,13 +165,14 @@ class Engine:
         self.pair_half = np.full(npair, -1.0)
         self.pos_build = g["pos"].copy()
         self._mark_walls_near()
-        self._split()
+        bundles = self._split()
         self.max_approach_speed = max(
             self.max_approach_speed,
             pair_max_approach(g["pos"], g["vel"], g["radius"], row_start, partner),
             wall_max_approach(g["pos"], g["vel"], self.w, self.wall_near))
         self.rebuilds += 1
         self.rebuild_seconds += time.perf_counter() - started
+        return bundles
 
     def _mark_walls_near(self) -> None:
         """Which walls each grain may touch before the next build (clears the other springs)."""
@@ -184,8 +187,9 @@ class Engine:
         # (every change of either ends here)
         self.cost_start = row_costs(self.row_start, self.wall_near)
 
-    def _split(self) -> None:
-        """The near pairs of a new or restored list (silostudy.dem.pairs.split_near)."""
+    def _split(self) -> tuple[Grains, Pairs, Work]:
+        """The near pairs of a new or restored list (silostudy.dem.pairs.split_near); returns the
+        bundles it was made with."""
         if max(self.partner.shape[0], self.n) >= 2 ** 32:
             raise ValueError(f"{self.n} grains, {self.partner.shape[0]} pairs: the near pairs' "
                              "indices are 32-bit (at most 2^32 - 1 of each)")
@@ -198,6 +202,7 @@ class Engine:
         grains, pairs, work = self.bundles()
         split_near(grains, pairs, self.consts, work)
         self.splits += 1
+        return grains, pairs, work
 
     def bundles(self) -> tuple[Grains, Pairs, Work]:
         """The grain, pair and scratch bundles over the engine's current arrays (rebuilt cheaply;
@@ -246,8 +251,7 @@ class Engine:
                 # let each old array go as soon as the rebuild has replaced it (peak memory: the
                 # bundles would keep every old grain and pair array alive through the rebuild)
                 del grains, pairs, work
-                self._rebuild()
-                grains, pairs, work = self.bundles()
+                grains, pairs, work = self._rebuild()
 
     # ---------------------------------------------------------------- observables
     def full_step_omega(self) -> np.ndarray:

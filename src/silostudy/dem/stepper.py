@@ -43,11 +43,21 @@ from .walls import (W_DISSIPATED, W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, WALL_SUMS,
 WALL_WEIGHT = 2
 
 
-def row_costs(row_start: np.ndarray, wall_near: np.ndarray) -> np.ndarray:
+@kernel()
+def row_costs(row_start, wall_near):
     """Pairs.cost_start: the work of rows 0..i-1 (pairs, plus WALL_WEIGHT per grain-wall
-    candidate), (n + 1,) int64."""
-    walls = np.concatenate(([0], np.cumsum(np.bitwise_count(wall_near), dtype=np.int64)))
-    return row_start + WALL_WEIGHT * walls
+    candidate: a set bit of wall_near[i]), (n + 1,) int64."""
+    n = wall_near.shape[0]
+    cost = np.empty(n + 1, dtype=np.int64)
+    walls = 0
+    cost[0] = row_start[0]
+    for i in range(n):
+        bits = wall_near[i]
+        while bits != 0:
+            bits &= bits - 1
+            walls += 1
+        cost[i + 1] = row_start[i + 1] + WALL_WEIGHT * walls
+    return cost
 
 
 @kernel(inline="always")
