@@ -396,3 +396,15 @@ def test_a_free_spinning_grain_turns_its_orientation_by_its_spin_times_the_time(
             numba.set_num_threads(1)
     np.testing.assert_allclose(got[0], want, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(got[1], got[0])
+
+
+def test_a_grain_gone_to_nan_stops_the_run_at_the_next_list_build_with_the_likely_cause(rng):
+    # a blown-up grain used to reach the cell sort with no cell of its own, which wrote out of
+    # bounds; the build now stops the run with the watchdog's kind of message
+    from silostudy.dem.watchdog import SimulationError
+    pos = lattice_packing(60, [[-0.02] * 3, [0.02] * 3], RADIUS, seed=6)
+    e = engine(pos, material(), dt=1e-5, vel=rng.normal(scale=0.5, size=pos.shape))
+    e.g["pos"][0] = np.nan
+    with pytest.raises(SimulationError, match="NaN or infinite.*time step"):
+        e.run(20_000)
+    assert 0 < e.step_count < 20_000

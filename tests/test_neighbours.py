@@ -193,3 +193,29 @@ def test_the_lists_test_in_blocks_answers_as_in_one(rng):
             for blocks in (2, 3, 5, 7):
                 assert answers(lo, blocks) == answers(lo, 1), (trial, which, blocks)
                 assert answers(hi, blocks) == answers(hi, 1), (trial, which, blocks)
+
+
+@pytest.mark.parametrize("n, box", [(40, 0.03), (3000, 0.09)])
+def test_the_cell_sort_is_stable_by_cell_on_a_grid_from_the_lowest_grain(rng, n, box):
+    # the grid's origin is the lowest coordinate less 1e-9 m, exactly, and grains keep their
+    # order within a cell (boxes small enough that the cells keep their side of 7 mm)
+    pos = rng.uniform(-0.04, box - 0.04, size=(n, 3))
+    order, cell_of, cell_start, origin, dims = cell_sort(pos, 0.007)
+    assert np.array_equal(np.sort(order), np.arange(n))
+    assert np.array_equal(origin, pos.min(axis=0) - 1e-9)
+    cells = (np.minimum(((pos - origin) / 0.007).astype(np.int64), dims - 1)
+             @ np.array([1, dims[0], dims[0] * dims[1]]))
+    assert np.array_equal(order, np.argsort(cells, kind="stable"))
+    assert np.array_equal(cell_of, cells[order])
+    assert np.array_equal(cell_start, np.searchsorted(cells[order], np.arange(np.prod(dims) + 1)))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("n", [40, 3000])
+def test_the_cell_sort_refuses_a_position_that_is_not_finite(rng, bad, n):
+    # such a grain has no cell: the sort once wrote its count out of the grid's bounds (a crash)
+    for where in (0, n - 1):
+        pos = rng.uniform(0.0, 0.05, size=(n, 3))
+        pos[where, where % 3] = bad
+        with pytest.raises(ValueError, match="NaN or infinite"):
+            cell_sort(pos, 0.007)

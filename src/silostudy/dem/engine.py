@@ -21,6 +21,7 @@ from .stepper import (accumulator_rows, accumulator_size, advance, compute_force
                       row_costs)
 from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
                     wall_max_overlap, walls_near)
+from .watchdog import SimulationError
 
 #: per-grain arrays that travel together through sorting and removal
 GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
@@ -150,7 +151,12 @@ class Engine:
                 keep = np.nonzero(~below)[0]
         pos = g["pos"] if keep is None else reordered(g["pos"], keep)   # (NumPy's [keep]: ~60 us)
         cell = 2.0 * float(g["radius"].max(initial=0.0)) + self.skin
-        order, cell_of, cell_start, _origin, dims = cell_sort(pos, max(cell, 1e-12))
+        try:
+            order, cell_of, cell_start, _origin, dims = cell_sort(pos, max(cell, 1e-12))
+        except ValueError as exc:   # (a NaN had no cell: before, the sort wrote out of bounds)
+            raise SimulationError(f"{exc} (step {self.step_count}): the time step is very likely "
+                                  "too large for the stiffness (reduce time_step or "
+                                  "youngs_modulus)") from None
         full = order if keep is None else keep[order]
         n_old = self.n
         for name in GRAIN_FIELDS:

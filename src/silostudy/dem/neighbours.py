@@ -20,28 +20,38 @@ def cell_sort(pos, cell_size):
     Returns (order, cell_of_sorted, cell_start, origin, dims): `order[a]` is the current index of the
     grain that goes to place a; cells are cubes of side at least `cell_size` (m) on a grid starting
     at `origin` (the side grows when stray grains would make the grid larger than ~8 cells a grain).
+    Raises ValueError when a coordinate is NaN or infinite (it has no cell: the grid would be
+    written out of bounds). Serial (stable: grains keep their order within a cell): in parallel,
+    on two hardware threads of one core, it took ~95 us against ~55 for 4000 grains.
     """
     n = pos.shape[0]
     origin = np.empty(3)
     dims = np.empty(3, dtype=np.int64)
+    lows = np.full(3, np.inf)
+    highs = np.full(3, -np.inf)
+    finite = True
+    for i in range(n):
+        for k in range(3):
+            v = pos[i, k]
+            if v < lows[k]:
+                lows[k] = v
+            if v > highs[k]:
+                highs[k] = v
+            finite = finite and abs(v) < np.inf
+    if not finite:
+        raise ValueError("a grain's position is NaN or infinite at a neighbour-list build")
     extent = np.zeros(3)
     for k in range(3):
         if n > 0:
-            extent[k] = pos[:, k].max() - pos[:, k].min()
+            extent[k] = highs[k] - lows[k]
     # a few stray grains far away must not blow up the grid: at most ~8 cells per grain
     max_cells = 8 * n + 1000
     while (extent[0] / cell_size + 1) * (extent[1] / cell_size + 1) * (extent[2] / cell_size + 1) \
             > max_cells:
         cell_size *= 1.25
     for k in range(3):
-        lo = np.inf
-        hi = -np.inf
-        for i in range(n):
-            v = pos[i, k]
-            if v < lo:
-                lo = v
-            if v > hi:
-                hi = v
+        lo = lows[k]
+        hi = highs[k]
         if n == 0:
             lo = 0.0
             hi = 0.0
