@@ -36,9 +36,10 @@ from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 
 #: kernels of silostudy.dem.engine that run in parallel with more than one thread
-PARALLEL = ("advance", "reordered", "build_pairs", "carry_history", "walls_near", "split_near")
+PARALLEL = ("advance", "reordered", "build_pairs", "carry_history", "walls_near", "split_near",
+            "pair_max_approach", "wall_max_approach", "accumulator_rows")
 #: kernels that run serially whatever the thread count
-SERIAL = ("cell_sort", "pair_max_approach", "wall_max_approach", "row_costs", "accumulator_rows")
+SERIAL = ("cell_sort", "row_costs")
 CORES = (2, 16)
 
 

@@ -218,3 +218,38 @@ def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
     pairs.pair_block(0, n, g, p, c, run, acc)
     assert np.abs(acc - ref_acc).max() <= 1e-12 * np.abs(ref_acc).max()
     np.testing.assert_allclose(p.xi, ref_xi, rtol=1e-12, atol=1e-12 * np.abs(ref_xi).max())
+
+
+def test_the_fastest_approach_is_the_largest_over_the_lists_pairs_for_any_thread_count(rng):
+    # 3000 grains: the scan goes in chunks of rows (jit.scan_chunks); a fast pair planted in each
+    # row in turn shows a chunk that stops short
+    import numba
+
+    from silostudy.dem.neighbours import build_pairs, cell_sort
+    from silostudy.dem.pairs import pair_max_approach
+    n, radius = 3000, np.full(3000, 1.5e-3)
+    pos = rng.uniform(0.0, 0.06, size=(n, 3))
+    order, cell_of, cell_start, _, dims = cell_sort(pos, 2 * radius.max() + 5e-4)
+    pos = pos[order]
+    row_start, partner = build_pairs(pos, radius, 5e-4, cell_of, cell_start, dims)
+    vel = rng.normal(scale=0.1, size=(n, 3))
+    rows = np.repeat(np.arange(n), np.diff(row_start))
+    d = pos[rows] - pos[partner]
+    vn = np.einsum("ij,ij->i", vel[rows] - vel[partner], d) / np.linalg.norm(d, axis=1)
+    before = numba.get_num_threads()
+    try:
+        def found(v):
+            answers = []
+            for threads in (1, 2):
+                numba.set_num_threads(threads)
+                answers.append(pair_max_approach(pos, v, radius, row_start, partner))
+            assert answers[0] == answers[1]
+            return answers[0]
+        assert found(vel) == pytest.approx(max(0.0, float(np.max(-vn))), rel=1e-12)
+        for i in np.unique(rows):
+            planted = vel.copy()
+            j = partner[row_start[i]]
+            planted[i] = 5.0 * (pos[j] - pos[i]) / np.linalg.norm(pos[j] - pos[i])
+            assert found(planted) > 4.5, i
+    finally:
+        numba.set_num_threads(before)

@@ -234,3 +234,40 @@ def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, a
     np.testing.assert_array_equal(batched, reference)
     np.testing.assert_array_equal(g.wall_xi, ref_xi)
     np.testing.assert_array_equal(g.wall_force, ref_force)
+
+
+def test_the_fastest_approach_to_a_wall_counts_the_grains_near_it_for_any_thread_count(rng):
+    # 2000 grains over a floor at z = 0 turning at 3 rad/s: the scan goes in chunks of grains
+    # (jit.scan_chunks); the fastest approach is the largest downward speed relative to the
+    # floor's surface of the grains marked near it; one planted in each grain in turn shows a
+    # chunk that stops short
+    import numba
+
+    from silostudy.dem.walls import wall_max_approach
+    n = 2000
+    w = WallSet()
+    w.add_plate([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], omega=3.0)
+    walls = w.arrays()
+    pos = rng.uniform([-0.05, -0.05, 0.001], [0.05, 0.05, 0.02], size=(n, 3))
+    vel = rng.normal(scale=0.1, size=(n, 3))
+    near = (rng.random(n) < 0.5).astype(np.int64)
+    surface = 3.0 * np.stack([-pos[:, 1], pos[:, 0], np.zeros(n)], axis=1)   # w x r about z
+    down = -(vel - surface)[:, 2]
+    before = numba.get_num_threads()
+    try:
+        def found(v, marks):
+            answers = []
+            for threads in (1, 2):
+                numba.set_num_threads(threads)
+                answers.append(wall_max_approach(pos, v, walls, marks))
+            assert answers[0] == answers[1]
+            return answers[0]
+        assert found(vel, near) == pytest.approx(max(0.0, float(down[near == 1].max())),
+                                                 rel=1e-12)
+        for i in range(n):
+            planted, marks = vel.copy(), near.copy()
+            planted[i] = [0.0, 0.0, -4.0]
+            marks[i] = 1
+            assert found(planted, marks) > 3.5, i
+    finally:
+        numba.set_num_threads(before)

@@ -19,6 +19,18 @@ def kernel(**kw):
     return njit(**opts)
 
 
+#: a parallel scan's chunks: at most MAX_CHUNKS, none under CHUNK_MIN items (scan_chunks)
+MAX_CHUNKS = 64
+CHUNK_MIN = 256
+
+
+@kernel(inline="always")
+def scan_chunks(n):
+    """How many chunks a parallel scan over n items takes (at least 1): for scans whose answer
+    does not depend on the split (a maximum), so that it is the same for any thread count."""
+    return max(1, min(MAX_CHUNKS, n // CHUNK_MIN))
+
+
 def drop_stale_cache(package: Path) -> None:
     """Drop the Numba cache files of `package` whenever any of its sources changed.
 

@@ -62,7 +62,7 @@ from .columns import (ARM_I, ARM_J, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EF
                       NEW_XI_Y, NEW_XI_Z, NX, NY, NZ, OVERLAP, R_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z,
                       contact_law)
 from .contact import elastic_energy
-from .jit import kernel
+from .jit import kernel, scan_chunks
 from .neighbours import list_outdated
 from .state import ROW_HI, ROW_LO
 
@@ -392,23 +392,29 @@ def pair_elastic_energy(pos, radius, row_start, partner, pair_xi, y_eff, g_eff):
     return e
 
 
-@kernel()
+@kernel(parallel=True)
 def pair_max_approach(pos, vel, radius, row_start, partner):
     """Fastest normal approach (m/s) over the pairs of the list: -(v_i - v_j) . n, n from j to i.
 
-    Called at a list build: every pair that can touch before the next build is in the list."""
-    worst = 0.0
-    for i in range(radius.shape[0]):
-        for k in range(row_start[i], row_start[i + 1]):
-            j = partner[k]
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
-            dz = pos[i, 2] - pos[j, 2]
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if dist == 0.0:
-                continue
-            vn = ((vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
-                  + (vel[i, 2] - vel[j, 2]) * dz) / dist
-            if -vn > worst:
-                worst = -vn
-    return worst
+    Called at a list build: every pair that can touch before the next build is in the list.
+    Chunks of rows in parallel (jit.scan_chunks; a maximum is the same whatever the split)."""
+    n = radius.shape[0]
+    chunks = scan_chunks(n)
+    worst = np.zeros(chunks)
+    for c in prange(chunks):
+        w = 0.0
+        for i in range(c * n // chunks, (c + 1) * n // chunks):
+            for k in range(row_start[i], row_start[i + 1]):
+                j = partner[k]
+                dx = pos[i, 0] - pos[j, 0]
+                dy = pos[i, 1] - pos[j, 1]
+                dz = pos[i, 2] - pos[j, 2]
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+                if dist == 0.0:
+                    continue
+                vn = ((vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
+                      + (vel[i, 2] - vel[j, 2]) * dz) / dist
+                if -vn > w:
+                    w = -vn
+        worst[c] = w
+    return worst.max()

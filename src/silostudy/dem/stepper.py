@@ -73,7 +73,7 @@ def block_first_row(b, blocks, cost_start):
     return min(n, np.searchsorted(cost_start, b * cost_start[n] // blocks))
 
 
-@kernel()
+@kernel(parallel=True)
 def accumulator_rows(cost_start, row_start, partner, blocks):
     """Work.acc_rows for `blocks` blocks of rows split by work (block_first_row): (blocks, 4)
     int64, columns ROW_LO, ROW_HI, ROW_LAST, ACC_OFFSET. Block b's pairs (i < j, i in its rows)
@@ -81,10 +81,9 @@ def accumulator_rows(cost_start, row_start, partner, blocks):
     blocks before it: sum(last - lo + 1) rows in all, n + the rows that the blocks reach past
     their own, where one (n, 6) accumulator a block held blocks * n (grains sorted by cell reach
     about a layer of cells ahead). The offset never falls below 0: the blocks before b hold at
-    least their own rows, lo of them."""
+    least their own rows, lo of them. The blocks' reaches in parallel, their offsets after."""
     rows = np.empty((blocks, 4), dtype=np.int64)
-    size = 0
-    for b in range(blocks):
+    for b in prange(blocks):
         lo = block_first_row(b, blocks, cost_start)
         hi = block_first_row(b + 1, blocks, cost_start)
         last = hi - 1
@@ -93,8 +92,10 @@ def accumulator_rows(cost_start, row_start, partner, blocks):
         rows[b, ROW_LO] = lo
         rows[b, ROW_HI] = hi
         rows[b, ROW_LAST] = last
-        rows[b, ACC_OFFSET] = size - lo
-        size += last - lo + 1
+    size = 0
+    for b in range(blocks):
+        rows[b, ACC_OFFSET] = size - rows[b, ROW_LO]
+        size += rows[b, ROW_LAST] - rows[b, ROW_LO] + 1
     return rows
 
 

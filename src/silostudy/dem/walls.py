@@ -23,7 +23,7 @@ from .columns import (ARM_I, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EFF, NEW_
                       NEW_XI_Z, NX, NY, NZ, OVERLAP, R_EFF, VX, VY, VZ, XI_X, XI_Y, XI_Z,
                       contact_law)
 from .contact import elastic_energy
-from .jit import kernel
+from .jit import kernel, scan_chunks
 from .wallkinds import CYLINDER, KINDS, PARAMS, PLATE, kind_named  # noqa: F401 (re-exported)
 
 
@@ -371,34 +371,40 @@ def wall_max_overlap(pos, radius, walls):
     return m
 
 
-@kernel()
+@kernel(parallel=True)
 def wall_max_approach(pos, vel, walls, near):
     """Fastest normal approach (m/s) of a grain to a wall it is near (bit w of near[i]), the wall's
-    surface velocity at the closest point included."""
-    worst = 0.0
-    for i in range(pos.shape[0]):
-        if near[i] == 0:
-            continue
-        for w in range(walls.kind.shape[0]):
-            if (near[i] >> w) & 1 == 0:
+    surface velocity at the closest point included. Chunks of grains in parallel
+    (jit.scan_chunks; a maximum is the same whatever the split)."""
+    n = pos.shape[0]
+    chunks = scan_chunks(n)
+    worst = np.zeros(chunks)
+    for c in prange(chunks):
+        fastest = 0.0
+        for i in range(c * n // chunks, (c + 1) * n // chunks):
+            if near[i] == 0:
                 continue
-            cx, cy, cz, valid = wall_closest(walls, w, pos[i, 0], pos[i, 1], pos[i, 2])
-            if not valid:
-                continue
-            dx = pos[i, 0] - cx
-            dy = pos[i, 1] - cy
-            dz = pos[i, 2] - cz
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if dist == 0.0:
-                continue
-            ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
-            vx = vel[i, 0] - ux
-            vy = vel[i, 1] - uy
-            vz = vel[i, 2] - uz
-            vn = (vx * dx + vy * dy + vz * dz) / dist
-            if -vn > worst:
-                worst = -vn
-    return worst
+            for w in range(walls.kind.shape[0]):
+                if (near[i] >> w) & 1 == 0:
+                    continue
+                cx, cy, cz, valid = wall_closest(walls, w, pos[i, 0], pos[i, 1], pos[i, 2])
+                if not valid:
+                    continue
+                dx = pos[i, 0] - cx
+                dy = pos[i, 1] - cy
+                dz = pos[i, 2] - cz
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+                if dist == 0.0:
+                    continue
+                ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
+                vx = vel[i, 0] - ux
+                vy = vel[i, 1] - uy
+                vz = vel[i, 2] - uz
+                vn = (vx * dx + vy * dy + vz * dz) / dist
+                if -vn > fastest:
+                    fastest = -vn
+        worst[c] = fastest
+    return worst.max()
 
 
 @kernel()
