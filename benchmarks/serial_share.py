@@ -10,10 +10,11 @@ Engine.run and times the whole run (T) and the time spent inside the kernels tha
 parallel with more threads (P): `advance` (every step's passes, drifts, list tests and splits;
 less the cost of a call that makes no step, timed apart: unboxing the bundles is serial) and, at
 each rebuild, the re-sort of the grains' arrays, the list build, the carried springs, the walls'
-near masks and the split into near pairs. What is left, S = T - P, runs serially whatever the
-thread count: the rebuild's serial kernels (the cell sort, the approach-speed scans, the row
-costs and the blocks' layout, each timed and printed), the Python between the kernels and the
-calls into them. Per round: the serial share s = S / T and Amdahl's bound T / (S + P / p) for p
+near masks, the split into near pairs, the approach-speed scans and the blocks' layout. What is
+left, S = T - P, runs serially whatever the thread count: the rebuild's serial kernels (the
+split at the sink, the cell sort and the row costs, each timed and printed), the Python between
+the kernels and the calls into them (`python_us`: mostly the first call of each NumPy
+operation after the step's kernels have filled the caches, several times its warm cost). Per round: the serial share s = S / T and Amdahl's bound T / (S + P / p) for p
 = 2 and 16 cores; their means over rounds with 95% t intervals.
 
 The bound is an upper one: the parallel kernels' own serial bits (a prefix over blocks, say)
@@ -39,7 +40,7 @@ from silostudy.silo.config import study_from_dict
 PARALLEL = ("advance", "reordered", "build_pairs", "carry_history", "walls_near", "split_near",
             "pair_max_approach", "wall_max_approach", "accumulator_rows")
 #: kernels that run serially whatever the thread count
-SERIAL = ("cell_sort", "row_costs")
+SERIAL = ("split_at_height", "cell_sort", "row_costs")
 CORES = (2, 16)
 
 

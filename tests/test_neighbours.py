@@ -219,3 +219,17 @@ def test_the_cell_sort_refuses_a_position_that_is_not_finite(rng, bad, n):
         pos[where, where % 3] = bad
         with pytest.raises(ValueError, match="NaN or infinite"):
             cell_sort(pos, 0.007)
+
+
+def test_the_split_at_the_sink_keeps_the_grains_at_or_above_it_in_order(rng):
+    from silostudy.dem.neighbours import split_at_height
+    pos = rng.uniform(-0.02, 0.05, size=(500, 3))
+    pos[7, 2] = 0.0          # on the sink's height: kept
+    pos[8, 2] = np.nan       # no height: kept (as NumPy's pos < z says False)
+    keep, gone = split_at_height(pos, 0.0)
+    below = pos[:, 2] < 0.0
+    assert np.array_equal(keep, np.nonzero(~below)[0])
+    assert np.array_equal(gone, np.nonzero(below)[0])
+    assert 7 in keep and 8 in keep and 0 < len(gone) < 500
+    keep, gone = split_at_height(pos[:0], 0.0)
+    assert keep.shape == gone.shape == (0,)

@@ -14,7 +14,8 @@ import numba
 import numpy as np
 
 from .contact import Contact
-from .neighbours import build_pairs, carry_history, cell_sort, reordered, rows_of
+from .neighbours import (build_pairs, carry_history, cell_sort, reordered, rows_of,
+                         split_at_height)
 from .pairs import pair_elastic_energy, pair_max_approach, pair_max_overlap, split_near
 from .state import Grains, Pairs, Run, Work
 from .stepper import (accumulator_rows, accumulator_size, advance, compute_forces,
@@ -144,11 +145,11 @@ class Engine:
         g = self.g
         keep = None
         if self.sink_z is not None:
-            below = g["pos"][:, 2] < self.sink_z
-            if below.any():
-                self.removed_ids.extend(g["ids"][below].tolist())
-                self.dissipated_removed += float(g["dissipated"][below].sum())
-                keep = np.nonzero(~below)[0]
+            kept, gone = split_at_height(g["pos"], self.sink_z)
+            if gone.shape[0] > 0:
+                self.removed_ids.extend(g["ids"][gone].tolist())
+                self.dissipated_removed += float(g["dissipated"][gone].sum())
+                keep = kept
         pos = g["pos"] if keep is None else reordered(g["pos"], keep)   # (NumPy's [keep]: ~60 us)
         cell = 2.0 * float(g["radius"].max(initial=0.0)) + self.skin
         try:

@@ -14,6 +14,30 @@ from .jit import kernel
 
 
 @kernel()
+def split_at_height(pos, z):
+    """The grains at or above height z (m) and those below it: (keep, gone), indices in order
+    (a NaN height keeps its grain). One compiled pass where NumPy took five operations, each
+    slow the first time after a step's kernels have filled the caches."""
+    n = pos.shape[0]
+    below = 0
+    for i in range(n):
+        if pos[i, 2] < z:
+            below += 1
+    keep = np.empty(n - below, dtype=np.int64)
+    gone = np.empty(below, dtype=np.int64)
+    a = 0
+    b = 0
+    for i in range(n):
+        if pos[i, 2] < z:
+            gone[b] = i
+            b += 1
+        else:
+            keep[a] = i
+            a += 1
+    return keep, gone
+
+
+@kernel()
 def cell_sort(pos, cell_size):
     """Order of grains sorted by cell, and the cell grid.
 

@@ -100,10 +100,11 @@ def accumulator_rows(cost_start, row_start, partner, blocks):
 
 
 def accumulator_size(acc_rows: np.ndarray) -> int:
-    """Rows of Work.acc that the layout `acc_rows` (accumulator_rows) uses."""
+    """Rows of Work.acc that the layout `acc_rows` (accumulator_rows) uses: up to the last
+    block's last row (each block's rows lie after those of the blocks before it)."""
     if acc_rows.shape[0] == 0:
         return 0
-    return int(np.max(acc_rows[:, ACC_OFFSET] + acc_rows[:, ROW_LAST] + 1))
+    return int(acc_rows[-1, ACC_OFFSET] + acc_rows[-1, ROW_LAST] + 1)
 
 
 @kernel(parallel=True)
