@@ -212,3 +212,28 @@ def test_fill_at_the_silos_capacity(tmp_path):
     with pytest.raises(ConfigError, match="at most"):
         fill(study(grains={"diameter": D, "count": n + 1}, silo={"radius": 0.02, "height": 0.05}),
              1, tmp_path / "f2.nc", log=open(os.devnull, "w"))
+
+
+def test_a_grain_gone_to_nan_between_checks_fails_the_discharge_with_its_partial_record(
+        filled, tmp_path, monkeypatch):
+    # the list build meets the NaN first (before the watchdog's next check): the run stops as
+    # the watchdog's would, with discharge.failed.nc holding what it had and the cause
+    from silostudy.dem.engine import Engine
+    from silostudy.dem.watchdog import SimulationError
+    s, path = filled
+    run, calls = Engine.run, []
+
+    def run_then_break(self, nsteps):
+        calls.append(nsteps)
+        if len(calls) == 3:
+            self.g["pos"][0] = np.nan
+            self.g["pos"][1, 2] += self.skin     # (the list is outdated: it is built next)
+        return run(self, nsteps)
+
+    monkeypatch.setattr(Engine, "run", run_then_break)
+    with pytest.raises(SimulationError, match="NaN or infinite at a neighbour-list build"):
+        discharge(s, path, 0.03, 0.0, tmp_path, log=open(os.devnull, "w"))
+    failed = xr.open_dataset(tmp_path / "discharge.failed.nc")
+    assert "NaN or infinite at a neighbour-list build" in failed.attrs["failure"]
+    assert failed.attrs["status"] == "failed" and failed.time.size >= 2
+    assert not (tmp_path / "discharge.nc").exists()

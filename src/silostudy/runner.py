@@ -79,7 +79,12 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, l
     step = 0
     while step < total:
         nxt = min(total, (step // k_snap + 1) * k_snap, (step // k_energy + 1) * k_energy)
-        engine.run(nxt - step)
+        try:
+            engine.run(nxt - step)
+        except SimulationError:   # (a list build met a NaN before the watchdog's check)
+            writer.set_attrs(guard.attrs())
+            writer.close(finish=False)
+            raise
         progress.add_work((nxt - step) * engine.n)
         step = nxt
         problem = diagnose(engine, kinetic_ceiling=ceiling) or guard.observe(engine)

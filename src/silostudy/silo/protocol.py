@@ -256,7 +256,11 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         nxt = min(total, (step // k_rec + 1) * k_rec)
         if writer is not None and snap_every:
             nxt = min(nxt, max(snap_start, (step // snap_every + 1) * snap_every))
-        engine.run(nxt - step)
+        try:
+            engine.run(nxt - step)
+        except SimulationError as exc:   # (a list build met a NaN before the watchdog's check)
+            _fail(out, study, recorder, diameter, frequency, filled, engine, writer, str(exc),
+                  guard)
         progress.add_work((nxt - step) * engine.n)
         if engine.step_count % k_rec == 0 or engine.step_count == total:
             recorder.record(engine.time, engine.ids, engine.pos[:, 2], engine.removed_ids)
