@@ -15,7 +15,8 @@ left, S = T - P, runs serially whatever the thread count: the rebuild's serial k
 split at the sink, the cell sort and the row costs, each timed and printed), the Python between
 the kernels and the calls into them (`python_us`: mostly the first call of each NumPy
 operation after the step's kernels have filled the caches, several times its warm cost). Per round: the serial share s = S / T and Amdahl's bound T / (S + P / p) for p
-= 2 and 16 cores; their means over rounds with 95% t intervals.
+= 2 and 16 cores; their means over rounds with 95% t intervals, and whether the two-core bound
+leaves room for the 1.9x of two threads over one (resolved above or below it, or not resolved).
 
 The bound is an upper one: the parallel kernels' own serial bits (a prefix over blocks, say)
 count as parallel here, and what p cores lose when they run together (the memory and caches
@@ -42,6 +43,8 @@ PARALLEL = ("advance", "reordered", "build_pairs", "carry_history", "walls_near"
 #: kernels that run serially whatever the thread count
 SERIAL = ("split_at_height", "cell_sort", "row_costs")
 CORES = (2, 16)
+#: the issue's two-thread target (issue 14): two threads at least 1.9x one
+TWO_CORE_TARGET = 1.9
 
 
 class Clock:
@@ -106,6 +109,18 @@ def one_round(e, steps: int, empty_call: float) -> dict:
     return out
 
 
+def verdict(bound: float, half_width: float) -> str:
+    """Whether the serial parts leave room for TWO_CORE_TARGET on two cores (resolved or not)."""
+    if bound - half_width > TWO_CORE_TARGET:
+        return (f"the serial parts allow {TWO_CORE_TARGET}x on two cores (bound {bound:.3f} +- "
+                f"{half_width:.3f}, resolved above it)")
+    if bound + half_width < TWO_CORE_TARGET:
+        return (f"the serial parts alone stop two cores short of {TWO_CORE_TARGET}x (bound "
+                f"{bound:.3f} +- {half_width:.3f}, resolved below it)")
+    return (f"not resolved whether the serial parts allow {TWO_CORE_TARGET}x on two cores (bound "
+            f"{bound:.3f} +- {half_width:.3f})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
@@ -135,6 +150,8 @@ def main() -> None:
     for key in rounds[0]:
         value, half = summary[key]
         print(f"  {key:24s} {value:10.4f} +- {half:.4f}")
+    summary["verdict"] = verdict(*summary["bound_2"])
+    print(summary["verdict"])
     if a.json:
         print(json.dumps(summary))
 
