@@ -262,3 +262,28 @@ def test_check_prints_the_a_priori_speed_and_its_parts(tmp_path, capsys):
     # speed 2 pi 2 Hz 0.05 m (0.63 m/s)
     expected = math.sqrt(2 * 9.81 * (0.2 + R)) + 2 * math.pi * 2.0 * 0.05
     assert f"impact speed {expected:.3g} m/s" in out
+
+
+def test_a_grain_gone_to_nan_between_checks_stops_a_scene_run_with_its_partial_output(
+        tmp_path, monkeypatch):
+    """The list build meets the NaN before the watchdog's next check: the run stops with the
+    cause, its trajectory so far kept (as the watchdog's stop keeps it)."""
+    from silostudy.dem.engine import Engine
+    doc = drop(e=0.9, height=0.05, dt=2e-6)
+    doc["grains"]["positions"] = [[0.0, 0.0, 0.05 + R], [0.02, 0.0, 0.05 + R],
+                                  [-0.02, 0.0, 0.05 + R]]
+    run, calls = Engine.run, []
+
+    def run_then_break(self, nsteps):
+        calls.append(nsteps)
+        if len(calls) == 3:
+            self.g["pos"][0] = np.nan
+            self.g["pos"][1, 2] += 2 * self.skin   # (grains 1 and 2 a skin further apart:
+        return run(self, nsteps)                    # the list is outdated, it is built next)
+
+    monkeypatch.setattr(Engine, "run", run_then_break)
+    with pytest.raises(SimulationError, match="NaN or infinite at a neighbour-list build"):
+        run_scene(scene_from_dict(doc), tmp_path / "out")
+    partial = xr.open_dataset(tmp_path / "out" / "trajectory.nc.partial")
+    assert partial.time.size >= 2
+    assert partial.attrs["regime_stability"] == "stable"     # (the regime it had, closed)
