@@ -39,7 +39,8 @@ import numpy as np
 
 from second_cpu import LOOPS, second_cpu_rates, sweep_rate, sweeps_for
 
-from silostudy.bench import bench_bed, bench_engine, bench_study, best_rate, print_and_save
+from silostudy.bench import (TWO_THREAD_TARGET, bench_bed, bench_engine, bench_study, best_rate,
+                             print_and_save)
 from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 
@@ -176,15 +177,15 @@ def machine_verdict(out: dict) -> str:
     if vector[0] >= 1.8:
         return (f"two cores (a perfectly parallel loop gains {vector[0]:.2f}x or more here): "
                 "the two-thread target can be judged here")
-    if not vector[1] < 1.9:
+    if not vector[1] < TWO_THREAD_TARGET:
         return (f"not decided: the perfectly parallel loop's interval [{vector[0]:.2f}, "
-                f"{vector[1]:.2f}] holds both 1.8x and 1.9x (more rounds)")
+                f"{vector[1]:.2f}] holds both 1.8x and {TWO_THREAD_TARGET}x (more rounds)")
     kind = ("hardware threads of one core (the latency-bound chain gains ~2x, the vector "
             "loop less)" if chain[0] >= 1.8 else "a second CPU shared with other work (even "
             "the latency-bound chain gains less than 1.8x)")
     return (f"{kind}: a perfectly parallel, compute-bound loop gains at most {vector[1]:.2f}x "
             "here (the upper end of its interval), so this run cannot judge the two-thread "
-            "target of 1.9x")
+            f"target of {TWO_THREAD_TARGET}x")
 
 
 def main() -> None:

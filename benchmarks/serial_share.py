@@ -14,9 +14,11 @@ near masks, the split into near pairs, the approach-speed scans and the blocks' 
 left, S = T - P, runs serially whatever the thread count: the rebuild's serial kernels (the
 split at the sink, the cell sort and the row costs, each timed and printed), the Python between
 the kernels and the calls into them (`python_us`: mostly the first call of each NumPy
-operation after the step's kernels have filled the caches, several times its warm cost). Per round: the serial share s = S / T and Amdahl's bound T / (S + P / p) for p
-= 2 and 16 cores; their means over rounds with 95% t intervals, and whether the two-core bound
-leaves room for the 1.9x of two threads over one (resolved above or below it, or not resolved).
+operation after the step's kernels have filled the caches, several times its warm cost). Per
+round: the serial share s = S / T and Amdahl's bound T / (S + P / p) for p = 2 and 16 cores;
+their means over rounds with 95% t intervals, and whether the two-core bound leaves room for
+the 1.9x of two threads over one (silostudy.bench.TWO_THREAD_TARGET; resolved above or below
+it, or not resolved).
 
 The bound is an upper one: the parallel kernels' own serial bits (a prefix over blocks, say)
 count as parallel here, and what p cores lose when they run together (the memory and caches
@@ -32,9 +34,9 @@ import time
 
 import numba
 
-from silostudy.bench import bench_bed, bench_engine, bench_study
+from silostudy.bench import TWO_THREAD_TARGET, bench_bed, bench_engine, bench_study
 from silostudy.dem import engine as engine_module
-from silostudy.reduce.intervals import replicate_interval
+from silostudy.reduce.intervals import replicate_interval, resolution
 from silostudy.silo.config import study_from_dict
 
 #: kernels of silostudy.dem.engine that run in parallel with more than one thread
@@ -43,8 +45,6 @@ PARALLEL = ("advance", "reordered", "build_pairs", "carry_history", "walls_near"
 #: kernels that run serially whatever the thread count
 SERIAL = ("split_at_height", "cell_sort", "row_costs")
 CORES = (2, 16)
-#: the issue's two-thread target (issue 14): two threads at least 1.9x one
-TWO_CORE_TARGET = 1.9
 
 
 class Clock:
@@ -110,15 +110,16 @@ def one_round(e, steps: int, empty_call: float) -> dict:
 
 
 def verdict(bound: float, half_width: float) -> str:
-    """Whether the serial parts leave room for TWO_CORE_TARGET on two cores (resolved or not)."""
-    if bound - half_width > TWO_CORE_TARGET:
-        return (f"the serial parts allow {TWO_CORE_TARGET}x on two cores (bound {bound:.3f} +- "
-                f"{half_width:.3f}, resolved above it)")
-    if bound + half_width < TWO_CORE_TARGET:
-        return (f"the serial parts alone stop two cores short of {TWO_CORE_TARGET}x (bound "
-                f"{bound:.3f} +- {half_width:.3f}, resolved below it)")
-    return (f"not resolved whether the serial parts allow {TWO_CORE_TARGET}x on two cores (bound "
-            f"{bound:.3f} +- {half_width:.3f})")
+    """Whether the serial parts leave room for TWO_THREAD_TARGET on two cores (resolved?)."""
+    state = f"bound {bound:.3f} +- {half_width:.3f}"
+    if resolution(bound - TWO_THREAD_TARGET, half_width) != "resolved":
+        return (f"not resolved whether the serial parts allow {TWO_THREAD_TARGET}x on two cores "
+                f"({state})")
+    if bound > TWO_THREAD_TARGET:
+        return (f"the serial parts allow {TWO_THREAD_TARGET}x on two cores ({state}, resolved "
+                "above it)")
+    return (f"the serial parts alone stop two cores short of {TWO_THREAD_TARGET}x ({state}, "
+            "resolved below it)")
 
 
 def main() -> None:

@@ -60,6 +60,8 @@ def lattice_engine(study):
 
 #: the benchmark scenes
 SCENES = ("settled", "discharge")
+#: issue 14's two-thread target: two threads at least this many times one thread's rate
+TWO_THREAD_TARGET = 1.9
 #: the discharge scene: orifice diameter (m), bottom's rotation frequency (Hz), sink depth (in d)
 DISCHARGE_ORIFICE, DISCHARGE_FREQUENCY, DISCHARGE_SINK_DEPTH = 0.03, 1.0, 3.0
 

@@ -75,6 +75,10 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, l
             times.append(engine.time)
             energy_rows.append(engine.energies())
 
+    def close_partial() -> None:
+        writer.set_attrs(guard.attrs())
+        writer.close(finish=False)
+
     record(0)
     step = 0
     while step < total:
@@ -82,16 +86,14 @@ def run_scene(scene: Scene, out_dir: str | Path, progress_every: float = 10.0, l
         try:
             engine.run(nxt - step)
         except SimulationError:   # (a list build met a NaN before the watchdog's check)
-            writer.set_attrs(guard.attrs())
-            writer.close(finish=False)
+            close_partial()
             raise
         progress.add_work((nxt - step) * engine.n)
         step = nxt
         problem = diagnose(engine, kinetic_ceiling=ceiling) or guard.observe(engine)
         if problem:
             record(step)
-            writer.set_attrs(guard.attrs())
-            writer.close(finish=False)
+            close_partial()
             raise SimulationError(problem)
         record(step)
         progress.update(engine.time)

@@ -22,7 +22,7 @@ from .stepper import (accumulator_rows, accumulator_size, advance, compute_force
                       row_costs)
 from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
                     wall_max_overlap, walls_near)
-from .watchdog import SimulationError
+from .watchdog import TIME_STEP_ADVICE, SimulationError
 
 #: per-grain arrays that travel together through sorting and removal
 GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
@@ -155,9 +155,8 @@ class Engine:
         try:
             order, cell_of, cell_start, _origin, dims = cell_sort(pos, max(cell, 1e-12))
         except ValueError as exc:   # (a NaN had no cell: before, the sort wrote out of bounds)
-            raise SimulationError(f"{exc} (step {self.step_count}): the time step is very likely "
-                                  "too large for the stiffness (reduce time_step or "
-                                  "youngs_modulus)") from None
+            raise SimulationError(
+                f"{exc} (step {self.step_count}): {TIME_STEP_ADVICE}") from None
         full = order if keep is None else keep[order]
         n_old = self.n
         for name in GRAIN_FIELDS:

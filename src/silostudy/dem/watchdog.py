@@ -9,6 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 
+#: the likely cause of a NaN or infinite state, and its cure (the watchdog's and a list build's)
+TIME_STEP_ADVICE = ("the time step is very likely too large for the stiffness (reduce time_step "
+                    "or youngs_modulus)")
+
+
 class SimulationError(RuntimeError):
     """The run went bad; the message names the likely cause. The CLI exits with code 3."""
 
@@ -20,8 +25,7 @@ def diagnose(engine, max_overlap_fraction: float = 0.05,
     d = 2.0 * float(g["radius"].max(initial=0.0))
     where = f"at t = {engine.time:.6g} s (step {engine.step_count})"
     if not (np.all(np.isfinite(g["pos"])) and np.all(np.isfinite(g["vel"]))):
-        return (f"NaN or infinite positions/velocities {where}: the time step is very likely too "
-                f"large for the stiffness (reduce time_step or youngs_modulus)")
+        return f"NaN or infinite positions/velocities {where}: {TIME_STEP_ADVICE}"
     overlap = engine.max_overlap()
     if overlap > max_overlap_fraction * d:
         return (f"overlap of {overlap / d:.1%} of a grain diameter {where} (limit "
