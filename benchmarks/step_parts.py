@@ -182,13 +182,13 @@ def forces_loop(reps, g, p, walls, c, run, work):
 
 
 @njit(parallel=True)
-def drift_loop(reps, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia,
-               pos_build, pos_split, wall_room, check):
+def drift_loop(reps, pos, vel, omega, pred, force, torque, inv_mass, inv_inertia, pos_build,
+               pos_split, wall_room, check):
     moved = 0
     for _ in range(reps):
         for i in prange(pos.shape[0]):     # dt = 0: the same work, the grains stay put
-            moved += drift(i, 0.0, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
-                           inv_inertia, pos_split, 1.0)
+            moved += drift(i, 0.0, pos, vel, omega, pred, force, torque, inv_mass, inv_inertia,
+                           pos_split, 1.0)
         if check:
             moved += list_outdated(pos, pos_build, wall_room, 1.0, 0.0, 1)[0]
     return moved
@@ -275,12 +275,12 @@ def main() -> None:
         "grain-wall pass": lambda r: walls_loop(r, g, e.w, c, run, np.zeros_like(work.wall_acc)),
         "force pass": lambda r: forces_loop(r, g, p, e.w, c, run, work),
         "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, e.w, c, run, work),
-        "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque,
-                                      g.inv_mass, g.inv_inertia, pos_build, pos_split,
-                                      work.wall_room, False),
+        "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.pred, g.force, g.torque, g.inv_mass,
+                                      g.inv_inertia, pos_build, pos_split, work.wall_room,
+                                      False),
         "drift checking the build": lambda r: drift_loop(
-            r, g.pos, vel, omega, g.vpred, g.wpred, g.force, g.torque, g.inv_mass,
-            g.inv_inertia, pos_build, pos_split, work.wall_room, True),
+            r, g.pos, vel, omega, g.pred, g.force, g.torque, g.inv_mass, g.inv_inertia,
+            pos_build, pos_split, work.wall_room, True),
         "split into near pairs": lambda r: split_loop(r, g, p, run, work),
     }
     out = {"particles": e.n, "contacts": contacts,

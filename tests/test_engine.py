@@ -238,6 +238,38 @@ def test_a_run_cut_into_calls_of_any_length_is_bit_identical(rng):
             np.testing.assert_array_equal(getattr(cut, name), getattr(whole, name), name)
 
 
+def test_a_checkpoint_from_before_the_packed_predictions_resumes_bit_for_bit(rng):
+    """Engine.restore reads a state whose predicted velocities are two (n, 3) arrays (g_vpred,
+    g_wpred: checkpoints written before Grains.pred held both in one row a grain): the run goes
+    on bit for bit as from its own state."""
+    from silostudy.dem.state import V_PRED, W_PRED
+    from silostudy.silo.geometry import lattice_in_cylinder, silo_walls
+
+    pos = lattice_in_cylinder(200, RADIUS, 0.02, 0.1, 1)
+    vel = rng.normal(scale=0.3, size=pos.shape)
+
+    def fresh():
+        return engine(pos, material(e=0.7, mu=0.5), silo_walls(0.02, 0.012, 2 * math.pi),
+                      dt=1e-5, gravity=(0, 0, -9.81), vel=vel, sink_z=-0.01)
+
+    first = fresh()
+    first.run(1500)
+    saved = first.state()
+    old = {k: v for k, v in saved.items() if k != "g_pred"}
+    old["g_vpred"] = saved["g_pred"][:, V_PRED:V_PRED + 3].copy()
+    old["g_wpred"] = saved["g_pred"][:, W_PRED:W_PRED + 3].copy()
+    assert np.any(old["g_wpred"] != 0.0)
+    resumed = {}
+    for name, state in (("new", saved), ("old", old)):
+        e = fresh()
+        e.restore(state)
+        e.run(1500)
+        resumed[name] = e
+    for name in ("pos", "vel", "omega", "pred", "pair_xi"):
+        np.testing.assert_array_equal(getattr(resumed["old"], name),
+                                      getattr(resumed["new"], name), name)
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_every_array_the_parallel_kernels_write_lands(threads):
     """Forces, torques, springs (pair and wall), dissipation and the fused kick are written from

@@ -14,7 +14,7 @@ from silostudy.dem import columns, pairs
 from silostudy.dem.contact import hertz_mindlin
 from silostudy.dem.neighbours import rows_of
 from silostudy.dem.jit import FASTMATH
-from silostudy.dem.state import Grains, Pairs, Run
+from silostudy.dem.state import V_PRED, W_PRED, Grains, Pairs, Run
 
 RADIUS = 2.9e-3
 
@@ -43,9 +43,9 @@ def scene(rng, n=400, wide_row=0, alike=False):
     row_start[1:] = np.cumsum([len(r) for r in rows])
     partner = np.concatenate(rows).astype(np.int64)
     mass = 2655.0 * 4.0 / 3.0 * math.pi * radius ** 3
-    g = Grains(pos, rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3)),
-               rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3)),
-               np.zeros((n, 3)), np.zeros((n, 3)), radius, mass, 1.0 / mass,
+    vel, omega = rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3))
+    pred = np.hstack([rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3))])
+    g = Grains(pos, vel, omega, pred, np.zeros((n, 3)), np.zeros((n, 3)), radius, mass, 1.0 / mass,
                1.0 / (0.4 * mass * radius ** 2), np.zeros(n), np.zeros((0, 4)),
                np.zeros((n, 0, 3)), np.zeros((0, 0, 3)), np.zeros(n, dtype=np.int64))
     xi = rng.normal(scale=1e-6, size=(len(partner), 3))
@@ -75,7 +75,8 @@ def row_by_row(g, p, c, run):
                 continue
             n = d / dist
             ai, aj = g.radius[i] - overlap / 2, g.radius[j] - overlap / 2
-            v = g.vpred[i] - g.vpred[j] - np.cross(ai * g.wpred[i] + aj * g.wpred[j], n)
+            vp, wp = g.pred[:, V_PRED:V_PRED + 3], g.pred[:, W_PRED:W_PRED + 3]
+            v = vp[i] - vp[j] - np.cross(ai * wp[i] + aj * wp[j], n)
             r_eff = g.radius[i] * g.radius[j] / (g.radius[i] + g.radius[j])
             m_eff = g.mass[i] * g.mass[j] / (g.mass[i] + g.mass[j])
             fx, fy, fz, hx, hy, hz, e = law(c, *n, overlap, r_eff, m_eff, *v, *xi[k], run.dt, True)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from silostudy.dem.contact import hertz_mindlin
+from silostudy.dem.state import V_PRED, W_PRED
 from silostudy.dem.wallkinds import KINDS, kind_named, walls_schema
 from silostudy.dem.walls import WallSet, surface_velocity, wall_closest
 from silostudy.scene import scene_from_dict
@@ -161,9 +162,10 @@ def scalar_wall_forces(g, walls, c, dt, track, wall_xi, wall_force, out):
             nx, ny, nz = ddx / dist, ddy / dist, ddz / dist
             arm = r if c.wall_arm_radius > 0.0 else dist
             bx, by, bz = -arm * nx, -arm * ny, -arm * nz
-            vx = g.vpred[i, 0] + g.wpred[i, 1] * bz - g.wpred[i, 2] * by
-            vy = g.vpred[i, 1] + g.wpred[i, 2] * bx - g.wpred[i, 0] * bz
-            vz = g.vpred[i, 2] + g.wpred[i, 0] * by - g.wpred[i, 1] * bx
+            v, spin = g.pred[i, V_PRED:V_PRED + 3], g.pred[i, W_PRED:W_PRED + 3]
+            vx = v[0] + spin[1] * bz - spin[2] * by
+            vy = v[1] + spin[2] * bx - spin[0] * bz
+            vz = v[2] + spin[0] * by - spin[1] * bx
             if walls.omega[w] != 0.0:
                 ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
                 vx -= ux
@@ -214,9 +216,9 @@ def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, a
     pos = np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])
     mass = 2655.0 * 4.0 / 3.0 * math.pi * radius ** 3
     xi = rng.normal(scale=2e-6, size=(n, 2, 3))
-    g = Grains(pos, np.zeros((n, 3)), np.zeros((n, 3)), rng.normal(scale=0.2, size=(n, 3)),
-               rng.normal(scale=20.0, size=(n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), radius,
-               mass, 1 / mass, 1 / mass, np.zeros(n), np.zeros((0, 4)), xi.copy(),
+    pred = np.hstack([rng.normal(scale=0.2, size=(n, 3)), rng.normal(scale=20.0, size=(n, 3))])
+    g = Grains(pos, np.zeros((n, 3)), np.zeros((n, 3)), pred, np.zeros((n, 3)), np.zeros((n, 3)),
+               radius, mass, 1 / mass, 1 / mass, np.zeros(n), np.zeros((0, 4)), xi.copy(),
                np.full((n, 2, 3), 7.0), np.full(n, 3, dtype=np.int64))
     c = contact(material(e=0.5, mu=0.3, youngs=5e7, wall_lever="radius" if arm_radius
                          else "surface"))

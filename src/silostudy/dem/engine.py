@@ -25,7 +25,7 @@ from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_
 from .watchdog import TIME_STEP_ADVICE, SimulationError
 
 #: per-grain arrays that travel together through sorting and removal
-GRAIN_FIELDS = ("pos", "vel", "omega", "vpred", "wpred", "force", "torque", "radius", "mass",
+GRAIN_FIELDS = ("pos", "vel", "omega", "pred", "force", "torque", "radius", "mass",
                 "inv_mass", "inv_inertia", "ids", "wall_xi", "wall_force", "dissipated", "quat")
 #: the neighbour list and its aligned arrays
 PAIR_FIELDS = ("row_start", "partner", "pair_xi")
@@ -78,8 +78,7 @@ class Engine:
         g["pos"] = pos
         g["vel"] = np.zeros((n, 3)) if vel is None else np.array(vel, dtype=np.float64).reshape(n, 3)
         g["omega"] = np.zeros((n, 3)) if omega is None else np.array(omega, dtype=np.float64).reshape(n, 3)
-        g["vpred"] = g["vel"].copy()
-        g["wpred"] = g["omega"].copy()
+        g["pred"] = np.hstack([g["vel"], g["omega"]])    # (columns state.V_PRED, W_PRED)
         g["force"] = np.zeros((n, 3))
         g["torque"] = np.zeros((n, 3))
         g["radius"] = radius
@@ -214,9 +213,9 @@ class Engine:
         """The grain, pair and scratch bundles over the engine's current arrays (rebuilt cheaply;
         the scratch space is reused while the grain count and thread count stay)."""
         g = self.g
-        grains = Grains(g["pos"], g["vel"], g["omega"], g["vpred"], g["wpred"], g["force"],
-                        g["torque"], g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"],
-                        g["dissipated"], g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
+        grains = Grains(g["pos"], g["vel"], g["omega"], g["pred"], g["force"], g["torque"],
+                        g["radius"], g["mass"], g["inv_mass"], g["inv_inertia"], g["dissipated"],
+                        g["quat"], g["wall_xi"], g["wall_force"], self.wall_near)
         pairs = Pairs(self.row_start, self.partner, self.pair_xi, self.pair_force, self.pair_half,
                       self.cost_start, self.near,
                       self.near_row, self.near_partner, self.near_start, self.near_flag)
@@ -356,6 +355,8 @@ class Engine:
 
     def restore(self, s: dict[str, np.ndarray]) -> None:
         """Load a state written by `state()` (arrays are copied)."""
+        if "g_pred" not in s and "g_vpred" in s:   # (a checkpoint from before Grains.pred)
+            s = {**s, "g_pred": np.hstack([s["g_vpred"], s["g_wpred"]])}
         for k in list(self.g):
             self.g[k] = np.array(s[f"g_{k}"])
         for k in PAIR_FIELDS + ("pos_build", "pair_force", "pair_half"):

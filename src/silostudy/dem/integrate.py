@@ -19,10 +19,11 @@ import math
 from numba import prange
 
 from .jit import kernel
+from .state import V_PRED, W_PRED
 
 
 @kernel(inline="always")
-def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_inertia, pos_split,
+def drift(i, dt, pos, vel, omega, pred, force, torque, inv_mass, inv_inertia, pos_split,
           near_limit2):
     """Advance grain i by one drift; returns 1 when it moved more than sqrt(near_limit2) since
     the split into near pairs, else 0. (Arrays, not the grain bundle: it is inlined into a
@@ -36,10 +37,10 @@ def drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass, inv_ine
         vel[i, k] = v
         x = pos[i, k] + dt * v
         pos[i, k] = x
-        vpred[i, k] = v + a
+        pred[i, V_PRED + k] = v + a
         w = omega[i, k] + hi * torque[i, k]
         omega[i, k] = w
-        wpred[i, k] = w + 0.5 * hi * torque[i, k]
+        pred[i, W_PRED + k] = w + 0.5 * hi * torque[i, k]
         s = x - pos_split[i, k]
         shifted += s * s
     return 1 if shifted > near_limit2 else 0

@@ -64,7 +64,7 @@ from .columns import (ARM_I, ARM_J, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EF
 from .contact import elastic_energy
 from .jit import kernel, scan_chunks
 from .neighbours import list_outdated
-from .state import ROW_HI, ROW_LO
+from .state import ROW_HI, ROW_LO, V_PRED, W_PRED
 
 
 @kernel()
@@ -106,8 +106,7 @@ def gather_pairs(q0, q1, g, p, run, cols, pair, pair_j):
     around it would end at a place that changes from row to row, a branch mispredicted about
     once a row."""
     pos = g.pos
-    vpred = g.vpred
-    wpred = g.wpred
+    pred = g.pred
     radius = g.radius
     mass = g.mass
     pair_xi = p.xi
@@ -148,12 +147,12 @@ def gather_pairs(q0, q1, g, p, run, cols, pair, pair_j):
         ai = ri - half
         aj = rj - half
         # velocity of i relative to j at the contact point: b_i = -a_i n, b_j = a_j n
-        wx = ai * wpred[i, 0] + aj * wpred[j, 0]
-        wy = ai * wpred[i, 1] + aj * wpred[j, 1]
-        wz = ai * wpred[i, 2] + aj * wpred[j, 2]
-        cols[VX, m] = vpred[i, 0] - vpred[j, 0] - (wy * nz - wz * ny)
-        cols[VY, m] = vpred[i, 1] - vpred[j, 1] - (wz * nx - wx * nz)
-        cols[VZ, m] = vpred[i, 2] - vpred[j, 2] - (wx * ny - wy * nx)
+        wx = ai * pred[i, W_PRED] + aj * pred[j, W_PRED]
+        wy = ai * pred[i, W_PRED + 1] + aj * pred[j, W_PRED + 1]
+        wz = ai * pred[i, W_PRED + 2] + aj * pred[j, W_PRED + 2]
+        cols[VX, m] = pred[i, V_PRED] - pred[j, V_PRED] - (wy * nz - wz * ny)
+        cols[VY, m] = pred[i, V_PRED + 1] - pred[j, V_PRED + 1] - (wz * nx - wx * nz)
+        cols[VZ, m] = pred[i, V_PRED + 2] - pred[j, V_PRED + 2] - (wx * ny - wy * nx)
         if run.mono_r_eff <= 0.0:        # (alike grains: the law takes run's constants)
             mi = mass[i]
             mj = mass[j]

@@ -22,8 +22,8 @@ class Grains(NamedTuple):
     pos: np.ndarray          # (n, 3) m
     vel: np.ndarray          # (n, 3) m/s at the full step (the half step inside a step)
     omega: np.ndarray        # (n, 3) rad/s at the half step
-    vpred: np.ndarray        # (n, 3) predicted full-step velocities (velocity-dependent forces)
-    wpred: np.ndarray        # (n, 3) predicted full-step angular velocities
+    pred: np.ndarray         # (n, 6) predicted full-step velocity (columns V_PRED.., m/s) and
+    #                          angular velocity (W_PRED.., rad/s), for velocity-dependent forces
     force: np.ndarray        # (n, 3) N
     torque: np.ndarray       # (n, 3) N m
     radius: np.ndarray       # (n,) m
@@ -35,6 +35,13 @@ class Grains(NamedTuple):
     wall_xi: np.ndarray      # (n, walls, 3) m: grain-wall tangential springs
     wall_force: np.ndarray   # (n, walls, 3) N, or (0, walls, 3) without contact output
     wall_near: np.ndarray    # (n,) int64: bit w set when grain i may touch wall w
+
+
+#: the columns of Grains.pred: the predicted velocity is pred[i, V_PRED:V_PRED + 3], the angular
+#: velocity pred[i, W_PRED:W_PRED + 3]. One row a grain holds both, so that the force passes
+#: gather a partner's in one or two cache lines, not two arrays' two to four (the gather of the
+#: grain-grain pass ran ~8% faster than with an (n, 3) array each, scratch harness, session 21)
+V_PRED, W_PRED = 0, 3
 
 
 class Pairs(NamedTuple):

@@ -138,7 +138,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
     gx = run.gx
     gy = run.gy
     gz = run.gz
-    pos, omega, vpred, wpred = g.pos, g.omega, g.vpred, g.wpred
+    pos, omega, pred = g.pos, g.omega, g.pred
     inv_inertia = g.inv_inertia
     pos_split = work.pos_split
     dt = run.dt
@@ -202,7 +202,7 @@ def compute_forces(g, p, walls, c, run, work, kick_dt, then_drift):
             vel[i, 1] += h * fy
             vel[i, 2] += h * fz
             if then_drift:
-                shifted += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque, inv_mass,
+                shifted += drift(i, dt, pos, vel, omega, pred, force, torque, inv_mass,
                                  inv_inertia, pos_split, near_limit2)
     return shifted
 
@@ -212,7 +212,7 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
     """Run up to `nsteps` steps. Returns (steps completed, True if stopped for a rebuild, splits
     of the list into near pairs made)."""
     n = g.pos.shape[0]
-    pos, vel, omega, vpred, wpred = g.pos, g.vel, g.omega, g.vpred, g.wpred
+    pos, vel, omega, pred = g.pos, g.vel, g.omega, g.pred
     force, torque, inv_mass, inv_inertia = g.force, g.torque, g.inv_mass, g.inv_inertia
     pos_build = work.pos_build
     pos_split = work.pos_split
@@ -230,8 +230,8 @@ def advance(nsteps, start_mid, g, p, walls, c, run, work):
             check = check_build[0] != 0
             if s == 0:     # (later steps' drifts are made by the force pass before them)
                 for i in prange(n):
-                    shifted += drift(i, dt, pos, vel, omega, vpred, wpred, force, torque,
-                                     inv_mass, inv_inertia, pos_split, near_limit2)
+                    shifted += drift(i, dt, pos, vel, omega, pred, force, torque, inv_mass,
+                                     inv_inertia, pos_split, near_limit2)
             if g.quat.shape[0] > 0:
                 rotate_quaternions(g.quat, omega, dt)
             if check and list_outdated(pos, pos_build, wall_room, limit2, 0.0, blocks)[0] != 0:

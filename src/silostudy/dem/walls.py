@@ -24,6 +24,7 @@ from .columns import (ARM_I, BATCH, COLUMNS, DISSIPATED, FX, FY, FZ, M_EFF, NEW_
                       contact_law)
 from .contact import elastic_energy
 from .jit import kernel, scan_chunks
+from .state import V_PRED, W_PRED
 from .wallkinds import CYLINDER, KINDS, PARAMS, PLATE, kind_named  # noqa: F401 (re-exported)
 
 
@@ -237,8 +238,7 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
     nw = walls.kind.shape[0]
     near = g.wall_near
     pos = g.pos
-    vpred = g.vpred
-    wpred = g.wpred
+    pred = g.pred
     wall_xi = g.wall_xi
     wall_force = g.wall_force
     m = 0
@@ -277,9 +277,12 @@ def wall_block(lo, hi, g, walls, c, run, wacc):
             bx = -arm * nx
             by = -arm * ny
             bz = -arm * nz
-            vx = vpred[i, 0] + wpred[i, 1] * bz - wpred[i, 2] * by
-            vy = vpred[i, 1] + wpred[i, 2] * bx - wpred[i, 0] * bz
-            vz = vpred[i, 2] + wpred[i, 0] * by - wpred[i, 1] * bx
+            wx = pred[i, W_PRED]
+            wy = pred[i, W_PRED + 1]
+            wz = pred[i, W_PRED + 2]
+            vx = pred[i, V_PRED] + wy * bz - wz * by
+            vy = pred[i, V_PRED + 1] + wz * bx - wx * bz
+            vz = pred[i, V_PRED + 2] + wx * by - wy * bx
             if walls.omega[w] != 0.0:
                 ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
                 vx -= ux
