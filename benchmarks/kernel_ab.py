@@ -1,10 +1,11 @@
 """One kernel of two versions in one process, in alternating rounds: an A/B finer than paired.py.
 
-    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass|build|split|step [--rounds 30]
+    python benchmarks/kernel_ab.py --base HEAD~1 --kernel pass|walls|build|split|step [--rounds 30]
                                    [--calls 400] [--threads 1] [--scene settled|discharge]
 
 Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block over all rows;
 --kernel split: the split of the list into near pairs, split_near, with its test of the list),
+`silostudy/dem/walls.py` (--kernel walls: the grain-wall pass, wall_block over all rows),
 `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) or
 `silostudy/dem/stepper.py` with the pairs.py and neighbours.py that it imports (--kernel step:
 whole steps, rebuilds included, `--calls` steps a round; the rebuild's list build and re-sort
@@ -13,9 +14,10 @@ this tree's other modules (so the base's files must fit them: an A/B of a commit
 only those files; a stepper from before stepper.accumulator_rows gets its accumulators as it
 had them, one (n, 6) a block), and times them on the same state of the standard benchmark bed
 (settled, 4000 grains; --kernel step or split --scene discharge: the discharge scene after 3000
-steps of flow), taking turns within each round, the order swapped from round to round. Checks
+steps of flow; --kernel walls --scene discharge the same state), taking turns within each round, the order swapped from round to round. Checks
 that both give the same results bit for bit (the pass: forces, torques and springs; the build:
-the list; the split: the near pairs and the springs; the steps: the positions, velocities and angular velocities after the last round, each version
+the list; the split: the near pairs and the springs; the walls: the per-grain sums and the
+grain-wall springs; the steps: the positions, velocities and angular velocities after the last round, each version
 having advanced its own engine from the same state through the same steps). Prints each
 version's median microseconds a call (a step) and the mean ratio base / new over rounds with its
 95% t interval. The two versions live through the same spells of the machine, in one process and on
@@ -38,12 +40,14 @@ import numpy as np
 
 from silostudy.bench import SCENES, bench_bed, bench_engine, bench_study
 from silostudy.dem import engine as engine_module
-from silostudy.dem import neighbours, pairs, stepper
+from silostudy.dem import neighbours, pairs, stepper, walls
 from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = {"pass": pairs, "build": neighbours, "split": pairs, "step": stepper}
+MODULES = {"pass": pairs, "walls": walls, "build": neighbours, "split": pairs, "step": stepper}
+#: the kernels that take --scene
+SCENE_KERNELS = ("step", "split", "walls")
 
 
 def base_module(rev: str, module, folder: Path, siblings: tuple[str, ...] = ()):
@@ -133,6 +137,14 @@ def loops(kernel: str, mod):
             for _ in range(reps):
                 split(g, p, run, work)
         return loop
+    if kernel == "walls":
+        wall_block = mod.wall_block
+
+        @numba.njit
+        def loop(reps, g, w, c, run, wacc):
+            for _ in range(reps):
+                wall_block(0, g.pos.shape[0], g, w, c, run, wacc)
+        return loop
     block = mod.pair_block
 
     @numba.njit
@@ -150,6 +162,8 @@ def arguments(kernel: str, e) -> tuple:
         cell = 2.0 * float(g.radius.max()) + e.skin
         _order, cell_of, cell_start, _origin, dims = neighbours.cell_sort(g.pos, cell)
         return g.pos, g.radius, e.skin, cell_of, cell_start, dims
+    if kernel == "walls":
+        return g, e.w, e.contact, e.consts, np.zeros_like(work.wall_acc)
     return g, p, e.contact, e.consts, np.zeros((e.n, 6))
 
 
@@ -165,6 +179,14 @@ def results(kernel: str, mod, args: tuple) -> list[np.ndarray]:
         out = [p.near[:m].copy(), p.near_row[:m].copy(), p.near_partner[:m].copy(),
                p.near_start.copy(), p.xi.copy()]
         p.xi[:] = xi0
+        return out
+    if kernel == "walls":
+        g, w, c, run, wacc = args
+        xi0 = g.wall_xi.copy()
+        wacc[:] = 0.0
+        mod.wall_block(0, g.pos.shape[0], g, w, c, run, wacc)
+        out = [wacc.copy(), g.wall_xi.copy()]
+        g.wall_xi[:] = xi0
         return out
     g, p, c, run, acc = args
     xi0 = p.xi.copy()
@@ -185,13 +207,14 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
     ap.add_argument("--scene", default="settled", choices=SCENES,
-                    help="--kernel step or split only: the scene whose state is timed")
+                    help="--kernel step, split or walls only: the scene whose state is timed")
     a = ap.parse_args()
     numba.set_num_threads(a.threads)
     study = study_from_dict(bench_study(4000))
     bed = bench_bed(study, a.bed)
-    e = bench_engine(study, bed, a.scene if a.kernel == "split" else "settled")
-    e.run(3000 if a.kernel == "split" and a.scene == "discharge" else 300)
+    scene = a.scene if a.kernel in SCENE_KERNELS else "settled"
+    e = bench_engine(study, bed, scene if a.kernel != "step" else "settled")
+    e.run(3000 if scene == "discharge" else 300)
     with tempfile.TemporaryDirectory() as tmp:
         if a.kernel == "step":
             versions = {"base": base_step_modules(a.base, Path(tmp)), "new": (stepper, pairs)}
@@ -221,7 +244,7 @@ def main() -> None:
                             for q in ("pos", "vel", "omega"))
     est = replicate_interval(np.array(times["base"]) / np.array(times["new"]))
     print(json.dumps({"kernel": a.kernel, "base": a.base, "threads": a.threads,
-                      "scene": a.scene if a.kernel in ("step", "split") else None,
+                      "scene": scene if a.kernel in SCENE_KERNELS else None,
                       "rounds": a.rounds, "identical": bool(identical),
                       "base_median_us": float(np.median(times["base"])),
                       "new_median_us": float(np.median(times["new"])),
