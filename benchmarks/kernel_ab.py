@@ -137,20 +137,14 @@ def loops(kernel: str, mod):
             for _ in range(reps):
                 split(g, p, run, work)
         return loop
-    if kernel == "walls":
-        wall_block = mod.wall_block
-
-        @numba.njit
-        def loop(reps, g, w, c, run, wacc):
-            for _ in range(reps):
-                wall_block(0, g.pos.shape[0], g, w, c, run, wacc)
-        return loop
-    block = mod.pair_block
+    # the grain-grain and grain-wall passes over rows lo..hi-1: (lo, hi, g, pairs or walls, c,
+    # run, accumulator)
+    block = mod.wall_block if kernel == "walls" else mod.pair_block
 
     @numba.njit
-    def loop(reps, g, p, c, run, acc):
+    def loop(reps, g, partners, c, run, acc):
         for _ in range(reps):
-            block(0, g.pos.shape[0], g, p, c, run, acc)
+            block(0, g.pos.shape[0], g, partners, c, run, acc)
     return loop
 
 
@@ -180,20 +174,15 @@ def results(kernel: str, mod, args: tuple) -> list[np.ndarray]:
                p.near_start.copy(), p.xi.copy()]
         p.xi[:] = xi0
         return out
-    if kernel == "walls":
-        g, w, c, run, wacc = args
-        xi0 = g.wall_xi.copy()
-        wacc[:] = 0.0
-        mod.wall_block(0, g.pos.shape[0], g, w, c, run, wacc)
-        out = [wacc.copy(), g.wall_xi.copy()]
-        g.wall_xi[:] = xi0
-        return out
-    g, p, c, run, acc = args
-    xi0 = p.xi.copy()
+    # a pass: the accumulator and the springs it updates (the list's, or the grains' wall ones)
+    g, partners, c, run, acc = args
+    block, springs = ((mod.wall_block, g.wall_xi) if kernel == "walls"
+                      else (mod.pair_block, partners.xi))
+    xi0 = springs.copy()
     acc[:] = 0.0
-    mod.pair_block(0, g.pos.shape[0], g, p, c, run, acc)
-    out = [acc.copy(), p.xi.copy()]
-    p.xi[:] = xi0
+    block(0, g.pos.shape[0], g, partners, c, run, acc)
+    out = [acc.copy(), springs.copy()]
+    springs[:] = xi0
     return out
 
 
