@@ -13,15 +13,15 @@ stay this tree's) as it was at --base (git show) beside this tree's, both compil
 this tree's other modules (so the base's files must fit them: an A/B of a commit that changed
 only those files; a stepper from before stepper.accumulator_rows gets its accumulators as it
 had them, one (n, 6) a block), and times them on the same state of the standard benchmark bed
-(settled, 4000 grains; --kernel step or split --scene discharge: the discharge scene after 3000
-steps of flow; --kernel walls --scene discharge the same state), taking turns within each round, the order swapped from round to round. Checks
-that both give the same results bit for bit (the pass: forces, torques and springs; the build:
-the list; the split: the near pairs and the springs; the walls: the per-grain sums and the
-grain-wall springs; the steps: the positions, velocities and angular velocities after the last round, each version
-having advanced its own engine from the same state through the same steps). Prints each
-version's median microseconds a call (a step) and the mean ratio base / new over rounds with its
-95% t interval. The two versions live through the same spells of the machine, in one process and on
-one core: the interval resolves a few per cent where paired.py's whole steps do not (session 15,
+(settled, 4000 grains; --kernel step, split or walls --scene discharge: the discharge scene
+after 3000 steps of flow), taking turns within each round, the order swapped from round to
+round. Checks that both give the same results bit for bit (the pass: forces, torques and
+springs; the build: the list; the split: the near pairs and the springs; the walls: the
+per-grain sums and the grain-wall springs; the steps: the positions, velocities and angular
+velocities after the last round, each version having advanced its own engine from the same
+state through the same steps). Prints each version's median microseconds a call (a step) and
+the mean ratio base / new over rounds with its 95% t interval. The two versions live through
+the same spells of the machine, in one process and on one core: the interval resolves a few per cent where paired.py's whole steps do not (session 15,
 30 rounds of 400 calls: +-2-4% on the pass; 15 rounds of 50 calls gave +-7%).
 """
 from __future__ import annotations
