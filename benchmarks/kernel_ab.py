@@ -39,7 +39,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from silostudy.bench import SCENES, bench_bed, bench_engine, bench_study
+from silostudy.bench import DEVELOP_STEPS, SCENES, bench_bed, bench_engine, bench_study
 from silostudy.dem import engine as engine_module
 from silostudy.dem import neighbours, pairs, stepper, walls
 from silostudy.reduce.intervals import replicate_interval
@@ -203,17 +203,17 @@ def main() -> None:
     study = study_from_dict(bench_study(4000))
     bed = bench_bed(study, a.bed)
     scene = a.scene if a.kernel in SCENE_KERNELS else "settled"
-    e = bench_engine(study, bed, scene if a.kernel != "step" else "settled")
-    e.run(3000 if scene == "discharge" else 300)
     with tempfile.TemporaryDirectory() as tmp:
         if a.kernel == "step":
             versions = {"base": base_step_modules(a.base, Path(tmp)), "new": (stepper, pairs)}
-            engines = {k: bench_engine(study, bed, a.scene) for k in versions}
+            engines = {k: bench_engine(study, bed, scene) for k in versions}
             runs = {k: step_runner(m, engines[k]) for k, m in versions.items()}
             args = ()
             for run in runs.values():
-                run(3000 if a.scene == "discharge" else 300)      # compile, develop
+                run(DEVELOP_STEPS[scene])      # compile, develop
         else:
+            e = bench_engine(study, bed, scene)
+            e.run(DEVELOP_STEPS[scene])
             versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp)),
                         "new": MODULES[a.kernel]}
             args = arguments(a.kernel, e)

@@ -20,7 +20,7 @@ import time
 
 import numba
 
-from silostudy.bench import bench_bed, bench_engine, bench_study
+from silostudy.bench import DEVELOP_STEPS, SCENES, bench_bed, bench_engine, bench_study
 from silostudy.dem import engine as engine_module
 from silostudy.reduce.intervals import replicate_interval, resolution
 from silostudy.silo.config import study_from_dict
@@ -34,7 +34,7 @@ def engines_at(fractions, study, bed, scene: str) -> list:
         for fraction in fractions:
             engine_module.NEAR_FRACTION = fraction     # read when an engine is made
             e = bench_engine(study, bed, scene)
-            e.run(3000 if scene == "discharge" else 300)
+            e.run(DEVELOP_STEPS[scene])
             engines.append(e)
     finally:
         engine_module.NEAR_FRACTION = saved
@@ -43,7 +43,7 @@ def engines_at(fractions, study, bed, scene: str) -> list:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--scene", choices=("settled", "discharge"), default="discharge")
+    ap.add_argument("--scene", choices=SCENES, default="discharge")
     ap.add_argument("--fractions", default="0.125,0.0625,0.1875,0.25,0.375",
                     help="near shells as fractions of the skin (comma list; the first is the base)")
     ap.add_argument("--rounds", type=int, default=10)

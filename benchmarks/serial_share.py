@@ -34,7 +34,8 @@ import time
 
 import numba
 
-from silostudy.bench import TWO_THREAD_TARGET, bench_bed, bench_engine, bench_study
+from silostudy.bench import (DEVELOP_STEPS, SCENES, TWO_THREAD_TARGET, bench_bed, bench_engine,
+                             bench_study)
 from silostudy.dem import engine as engine_module
 from silostudy.reduce.intervals import replicate_interval, resolution
 from silostudy.silo.config import study_from_dict
@@ -125,7 +126,7 @@ def verdict(bound: float, half_width: float) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, default=4000)
-    ap.add_argument("--scene", choices=("settled", "discharge"), default="discharge")
+    ap.add_argument("--scene", choices=SCENES, default="discharge")
     ap.add_argument("--rounds", type=int, default=10)
     ap.add_argument("--steps", type=int, default=1500)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
@@ -134,7 +135,7 @@ def main() -> None:
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))
     e = bench_engine(study, bench_bed(study, a.bed), a.scene)
-    e.run(3000 if a.scene == "discharge" else 300)
+    e.run(DEVELOP_STEPS[a.scene])
     empty_call = empty_call_seconds(e)
     rounds = []
     for r in range(a.rounds):

@@ -43,7 +43,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from silostudy.bench import SCENES, bench_bed, bench_engine, bench_study
+from silostudy.bench import DEVELOP_STEPS, SCENES, bench_bed, bench_engine, bench_study
 from silostudy.dem.columns import BATCH, COLUMNS, contact_law
 from silostudy.dem.integrate import drift
 from silostudy.dem.neighbours import list_outdated
@@ -252,7 +252,7 @@ def main() -> None:
     numba.set_num_threads(1)
     study = study_from_dict(bench_study(a.particles))
     e = bench_engine(study, bench_bed(study, a.bed), a.scene)
-    e.run(300 if a.scene == "settled" else 3000)     # (as compare_liggghts.py times them)
+    e.run(DEVELOP_STEPS[a.scene])
     if a.blocks:
         for k, v in two_blocks(e, a.repeats).items():
             print(f"{k:32s} " + (" / ".join(f"{t:.1f} us" for t in v) if isinstance(v, list)

@@ -60,6 +60,9 @@ def lattice_engine(study):
 
 #: the benchmark scenes
 SCENES = ("settled", "discharge")
+#: steps a benchmark scene runs before the benchmarks that time its state start (the discharge's
+#: flow develops; compare_liggghts.py times the settled bed after 200)
+DEVELOP_STEPS = {"settled": 300, "discharge": 3000}
 #: issue 14's two-thread target: two threads at least this many times one thread's rate
 TWO_THREAD_TARGET = 1.9
 #: the discharge scene: orifice diameter (m), bottom's rotation frequency (Hz), sink depth (in d)
