@@ -7,13 +7,14 @@ Loads `silostudy/dem/pairs.py` (--kernel pass: the grain-grain pass, pair_block 
 --kernel split: the split of the list into near pairs, split_near, with its test of the list),
 `silostudy/dem/walls.py` (--kernel walls: the grain-wall pass, wall_block over all rows),
 `silostudy/dem/neighbours.py` (--kernel build: the list build, build_pairs) or
-`silostudy/dem/stepper.py` with the pairs.py and neighbours.py that it imports (--kernel step:
-whole steps, rebuilds included, `--calls` steps a round; the rebuild's list build and re-sort
-stay this tree's) as it was at --base (git show) beside this tree's, both compiled here against
-this tree's other modules (so the base's files must fit them: an A/B of a commit that changed
-only those files; a stepper from before stepper.accumulator_rows gets its accumulators as it
-had them, one (n, 6) a block), and times them on the same state of the standard benchmark bed
-(settled, 4000 grains; --kernel step, split or walls --scene discharge: the discharge scene
+`silostudy/dem/stepper.py` with the pairs.py, walls.py and neighbours.py that it imports
+(--kernel step: whole steps, rebuilds included, `--calls` steps a round; the rebuild's list build
+and re-sort stay this tree's) as it was at --base (git show), the passes with the contact law of
+the base (contact.py and columns.py), beside this tree's, both compiled here against this tree's
+other modules (so the base's files must fit them: an A/B of a commit that changed only those
+files; a stepper from before stepper.accumulator_rows gets its accumulators as it had them, one
+(n, 6) a block), and times them on the same state of the standard benchmark bed
+(settled, 4000 grains; --kernel step, split, walls or pass --scene discharge: the discharge scene
 after 3000 steps of flow), taking turns within each round, the order swapped from round to
 round. Checks that both give the same results bit for bit (the pass: forces, torques and
 springs; the build: the list; the split: the near pairs and the springs; the walls: the
@@ -41,14 +42,14 @@ import numpy as np
 
 from silostudy.bench import DEVELOP_STEPS, SCENES, bench_bed, bench_engine, bench_study
 from silostudy.dem import engine as engine_module
-from silostudy.dem import neighbours, pairs, stepper, walls
+from silostudy.dem import columns, contact, neighbours, pairs, stepper, walls
 from silostudy.reduce.intervals import replicate_interval
 from silostudy.silo.config import study_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 MODULES = {"pass": pairs, "walls": walls, "build": neighbours, "split": pairs, "step": stepper}
 #: the kernels that take --scene
-SCENE_KERNELS = ("step", "split", "walls")
+SCENE_KERNELS = ("step", "split", "walls", "pass")
 
 
 def base_module(rev: str, module, folder: Path, siblings: tuple[str, ...] = ()):
@@ -69,12 +70,29 @@ def base_module(rev: str, module, folder: Path, siblings: tuple[str, ...] = ()):
     return mod
 
 
+def base_law_modules(rev: str, folder: Path) -> tuple[str, ...]:
+    """contact.py and columns.py at `rev` (the contact law and its vectorised loop, which both
+    passes call), imported as siblings; returns the names of those loaded, for the base's passes
+    to import (a base older than columns.py keeps this tree's)."""
+    loaded: tuple[str, ...] = ()
+    for module in (contact, columns):
+        try:
+            base_module(rev, module, folder, loaded)
+        except subprocess.CalledProcessError:
+            break
+        loaded += (Path(module.__file__).stem,)
+    return loaded
+
+
 def base_step_modules(rev: str, folder: Path):
-    """neighbours.py, pairs.py and stepper.py at `rev`, importing each other (a step's kernels:
-    the list's test, the split into near pairs, the passes, the loop)."""
+    """neighbours.py, the law's modules, pairs.py, walls.py and stepper.py at `rev`, importing
+    each other (a step's kernels: the list's test, the split into near pairs, the passes, the
+    loop)."""
     base_neighbours = base_module(rev, neighbours, folder)
-    base_pairs = base_module(rev, pairs, folder, ("neighbours",))
-    base_stepper = base_module(rev, stepper, folder, ("neighbours", "pairs"))
+    law = base_law_modules(rev, folder)
+    base_pairs = base_module(rev, pairs, folder, ("neighbours",) + law)
+    base_module(rev, walls, folder, law)
+    base_stepper = base_module(rev, stepper, folder, ("neighbours", "pairs", "walls"))
     return base_stepper, base_pairs
 
 
@@ -197,7 +215,7 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--bed", help="a fill.nc of the benchmark study (made when missing)")
     ap.add_argument("--scene", default="settled", choices=SCENES,
-                    help="--kernel step, split or walls only: the scene whose state is timed")
+                    help="--kernel step, split, walls or pass only: the scene whose state is timed")
     a = ap.parse_args()
     numba.set_num_threads(a.threads)
     study = study_from_dict(bench_study(4000))
@@ -214,7 +232,8 @@ def main() -> None:
         else:
             e = bench_engine(study, bed, scene)
             e.run(DEVELOP_STEPS[scene])
-            versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp)),
+            law = () if a.kernel == "build" else base_law_modules(a.base, Path(tmp))
+            versions = {"base": base_module(a.base, MODULES[a.kernel], Path(tmp), law),
                         "new": MODULES[a.kernel]}
             args = arguments(a.kernel, e)
             identical = all(np.array_equal(x, y) for x, y in zip(
