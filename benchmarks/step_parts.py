@@ -49,7 +49,7 @@ from silostudy.dem.integrate import drift
 from silostudy.dem.neighbours import list_outdated
 from silostudy.dem.pairs import gather_pairs, pair_block, scatter_rows, split_near
 from silostudy.dem.stepper import block_first_row, compute_forces
-from silostudy.dem.walls import wall_block
+from silostudy.dem.walls import wall_block, with_candidates
 from silostudy.silo.config import study_from_dict
 
 
@@ -267,14 +267,17 @@ def main() -> None:
     c, run = e.contact, e.consts
     contacts = 0.5 * e.contacts_per_grain() * e.n
     acc = np.zeros((e.n, 6))
+    # no grain near a wall: no candidates (walls.with_candidates), no bits
     g_no_walls = g._replace(wall_near=np.zeros_like(g.wall_near))
+    no_walls = with_candidates(e.w, g_no_walls.wall_near)
     pos_build, pos_split = work.pos_build.copy(), work.pos_split.copy()
     vel, omega = g.vel.copy(), g.omega.copy()
     parts = {
         "grain-grain pass": lambda r: pairs_loop(r, g, p, c, run, acc),
         "grain-wall pass": lambda r: walls_loop(r, g, e.w, c, run, np.zeros_like(work.wall_acc)),
         "force pass": lambda r: forces_loop(r, g, p, e.w, c, run, work),
-        "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, e.w, c, run, work),
+        "force pass without walls": lambda r: forces_loop(r, g_no_walls, p, no_walls, c, run,
+                                                          work),
         "drift": lambda r: drift_loop(r, g.pos, vel, omega, g.pred, g.force, g.torque, g.inv_mass,
                                       g.inv_inertia, pos_build, pos_split, work.wall_room,
                                       False),

@@ -199,7 +199,7 @@ def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, a
     from silostudy.dem.columns import BATCH
     from silostudy.dem.jit import FASTMATH
     from silostudy.dem.state import Grains, Run
-    from silostudy.dem.walls import WALL_SUMS, wall_block
+    from silostudy.dem.walls import WALL_SUMS, wall_block, with_candidates
 
     n = 4 * BATCH
     rc, r_hole = 0.05, 0.01
@@ -220,6 +220,7 @@ def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, a
     g = Grains(pos, np.zeros((n, 3)), np.zeros((n, 3)), pred, np.zeros((n, 3)), np.zeros((n, 3)),
                radius, mass, 1 / mass, 1 / mass, np.zeros(n), np.zeros((0, 4)), xi.copy(),
                np.full((n, 2, 3), 7.0), np.full(n, 3, dtype=np.int64))
+    walls = with_candidates(walls, g.wall_near)      # (every grain near both walls)
     c = contact(material(e=0.5, mu=0.3, youngs=5e7, wall_lever="radius" if arm_radius
                          else "surface"))
     run = Run(1e-5, 0.0, 0.0, -9.81, 1.0, 1.0, 1.0, 0.0, 0.0, True, True)
@@ -236,6 +237,14 @@ def test_the_batched_wall_pass_is_the_contact_by_contact_loop_bit_for_bit(rng, a
     np.testing.assert_array_equal(batched, reference)
     np.testing.assert_array_equal(g.wall_xi, ref_xi)
     np.testing.assert_array_equal(g.wall_force, ref_force)
+    # in blocks of rows (as threads run it): each block visits its own grains' candidates
+    g.wall_xi[:] = xi
+    g.wall_force[:] = 7.0
+    blocks = np.zeros((n, WALL_SUMS))
+    for lo, hi in ((0, 1), (1, n // 3), (n // 3, n // 3), (n // 3, n)):
+        wall_block(lo, hi, g, walls, c, run, blocks)
+    np.testing.assert_array_equal(blocks, reference)
+    np.testing.assert_array_equal(g.wall_xi, ref_xi)
 
 
 def test_the_fastest_approach_to_a_wall_counts_the_grains_near_it_for_any_thread_count(rng):

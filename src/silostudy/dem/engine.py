@@ -21,7 +21,7 @@ from .state import Grains, Pairs, Run, Work
 from .stepper import (accumulator_rows, accumulator_size, advance, compute_forces,
                       row_costs)
 from .walls import (WALL_SUMS, WallSet, wall_closest, wall_elastic_energy, wall_max_approach,
-                    wall_max_overlap, walls_near)
+                    wall_max_overlap, walls_near, with_candidates)
 from .watchdog import TIME_STEP_ADVICE, SimulationError
 
 #: per-grain arrays that travel together through sorting and removal
@@ -188,6 +188,7 @@ class Engine:
             raise ValueError(f"{len(self.walls)} walls: at most 62 (one bit each in wall_near)")
         walls_near(self.pos_build, g["radius"], 0.5 * self.skin, self.w, g["wall_xi"],
                    g["wall_force"], self.wall_near, self.wall_room)
+        self.w = with_candidates(self.w, self.wall_near)
         # the threads' blocks follow the rows' work, which changes with the list or the walls near
         # (every change of either ends here)
         self.cost_start = row_costs(self.row_start, self.wall_near)

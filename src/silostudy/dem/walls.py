@@ -7,9 +7,11 @@ closer than its radius to the wall's closest point. Each wall may turn about its
 angular speed omega (rad/s); the wall velocity at the contact point c is omega a x (c - p).
 
 `WallSet` holds the walls of a scene; `WallSet.arrays()` gives the `Walls` bundle the kernels
-take whole: kind codes, points, axes, parameters (named columns per kind), angular speeds.
-`wall_block` evaluates the grain-wall contacts of a block of grains in batches, with the law
-vectorised over columns (silostudy.dem.columns) as the grain-grain pass does.
+take whole: kind codes, points, axes, parameters (named columns per kind), angular speeds; and,
+set at each list build (`walls_near`, then `with_candidates`), the grain-wall candidates: the
+(grain, wall) pairs that may touch before the next build. `wall_block` evaluates the candidates
+of a block of grains in batches, with the law vectorised over columns (silostudy.dem.columns) as
+the grain-grain pass does.
 """
 from __future__ import annotations
 
@@ -29,13 +31,19 @@ from .wallkinds import CYLINDER, KINDS, PARAMS, PLATE, kind_named  # noqa: F401 
 
 
 class Walls(NamedTuple):
-    """The walls as arrays, one row a wall (the bundle the kernels take)."""
+    """The walls as arrays, one row a wall (the bundle the kernels take), and the grain-wall
+    candidates of the last list build."""
 
     kind: np.ndarray      # (w,) int64: the code of its kind (its index in wallkinds.KINDS)
     point: np.ndarray     # (w, 3) m
     axis: np.ndarray      # (w, 3) unit
     params: np.ndarray    # (w, PARAMS) m: the kind's named columns
     omega: np.ndarray     # (w,) rad/s about the axis
+    # the set bits of Grains.wall_near, grain by grain and each grain's in wall order
+    # (with_candidates; none from WallSet.arrays): the pairs that wall_block visits, in one flat
+    # loop (~13-20% faster than a loop over the grains and their bits: session 22)
+    near_grain: np.ndarray  # (candidates,) uint32: the grain i (unsigned: see state.Pairs.near)
+    near_wall: np.ndarray   # (candidates,) uint32: the wall w
 
 
 class WallSet:
@@ -114,12 +122,15 @@ class WallSet:
         return len(self._rows)
 
     def arrays(self) -> Walls:
+        """The walls as the kernels' bundle, without grain-wall candidates (with_candidates)."""
         w = len(self._rows)
+        none = np.zeros(0, dtype=np.uint32)
         return Walls(np.array([r[0] for r in self._rows], dtype=np.int64).reshape(w),
                      np.array([r[1] for r in self._rows], dtype=np.float64).reshape(w, 3),
                      np.array([r[2] for r in self._rows], dtype=np.float64).reshape(w, 3),
                      np.array([r[3] for r in self._rows], dtype=np.float64).reshape(w, PARAMS),
-                     np.array([r[4] for r in self._rows], dtype=np.float64).reshape(w))
+                     np.array([r[4] for r in self._rows], dtype=np.float64).reshape(w),
+                     none, none)
 
 
 def _unit(v) -> tuple[float, float, float]:
@@ -217,6 +228,37 @@ def walls_near(pos_build, radius, margin, walls, wall_xi, wall_force, near, room
         room[i] = room_i
 
 
+def with_candidates(walls: Walls, wall_near: np.ndarray) -> Walls:
+    """`walls` with the grain-wall candidates of the bits wall_near (walls_near): Walls.near_grain
+    and near_wall."""
+    grain, wall = candidates(wall_near, walls.kind.shape[0])
+    return walls._replace(near_grain=grain, near_wall=wall)
+
+
+@kernel()
+def candidates(wall_near, walls):
+    """The set bits w of wall_near[i] as (grain i, wall w) pairs, (c,) uint32 each: grain by
+    grain, each grain's in wall order."""
+    count = 0
+    for i in range(wall_near.shape[0]):
+        bits = wall_near[i]
+        while bits != 0:
+            bits &= bits - 1
+            count += 1
+    grain = np.empty(count, dtype=np.uint32)
+    wall = np.empty(count, dtype=np.uint32)
+    t = 0
+    for i in range(wall_near.shape[0]):
+        if wall_near[i] == 0:
+            continue
+        for w in range(walls):
+            if (wall_near[i] >> w) & 1:
+                grain[t] = i
+                wall[t] = w
+                t += 1
+    return grain, wall
+
+
 #: the grain-wall accumulator's columns (per grain, summed over its walls in wall order)
 W_FX, W_FY, W_FZ, W_TX, W_TY, W_TZ, W_DISSIPATED = range(7)
 WALL_SUMS = 7
@@ -225,86 +267,85 @@ WALL_SUMS = 7
 @kernel()
 def wall_block(lo, hi, g, walls, c, run, wacc):
     """Force, torque and dissipated energy from the walls on grains lo..hi-1 that are near some
-    (bit w of g.wall_near[i], see walls_near), summed per grain over its walls into wacc[i]
-    (zero on entry; W_* columns); updates g.wall_xi (and g.wall_force when a scene asked for
-    contact output). Batches of BATCH contacts in columns (silostudy.dem.columns): a scalar
-    gather (the closest point, the normal, the velocity at the contact), the vectorised law, a
+    (the grain-wall candidates walls.near_grain, near_wall: the bits of g.wall_near, see
+    walls_near), summed per grain over its walls into wacc[i] (zero on entry; W_* columns);
+    updates g.wall_xi (and g.wall_force when a scene asked for contact output). Batches of BATCH
+    contacts in columns (silostudy.dem.columns): a scalar gather (the closest point, the normal,
+    the velocity at the contact) in one flat loop over the candidates, the vectorised law, a
     scalar scatter in the gather's order, so each grain's walls add up in wall order as in a
     loop over them. A compiled function (not inlined): it writes through the bundle, and runs
     from a prange loop (see dem.stepper)."""
     cols = np.empty((COLUMNS, BATCH))
     grain = np.empty(BATCH, dtype=np.int64)    # grain i and wall w of each contact
     wall = np.empty(BATCH, dtype=np.int64)
-    nw = walls.kind.shape[0]
-    near = g.wall_near
+    near_grain = walls.near_grain
+    near_wall = walls.near_wall
     pos = g.pos
     pred = g.pred
     wall_xi = g.wall_xi
     wall_force = g.wall_force
     m = 0
-    for i in range(lo, hi):
-        bits = near[i]
-        if bits == 0:
-            continue
+    first = np.searchsorted(near_grain, lo)
+    last = np.searchsorted(near_grain, hi)
+    for t in range(np.uint64(first), np.uint64(last)):     # (unsigned: see state.Pairs.near)
+        i = near_grain[t]
+        w = near_wall[t]
         x = pos[i, 0]
         y = pos[i, 1]
         z = pos[i, 2]
         r = g.radius[i]
-        for w in range(nw):
-            if (bits >> w) & 1 == 0:
-                continue
-            cx, cy, cz, valid = wall_closest(walls, w, x, y, z)
-            ddx = x - cx
-            ddy = y - cy
-            ddz = z - cz
-            dist2 = ddx * ddx + ddy * ddy + ddz * ddz
-            # every candidate is gathered, only one that touches is kept (no branch on it:
-            # whether a candidate touches is hard to predict); its spring is taken from the
-            # grain and zeroed there (one that parted keeps the zero: the scatter writes back
-            # the others'). A NaN touches: the watchdog sees it.
-            touch = valid and not dist2 >= r * r and dist2 != 0.0
-            cols[XI_X, m] = wall_xi[i, w, 0]
-            cols[XI_Y, m] = wall_xi[i, w, 1]
-            cols[XI_Z, m] = wall_xi[i, w, 2]
-            _release(i, w, wall_xi, wall_force)
-            dist = math.sqrt(dist2)
-            nx = ddx / dist
-            ny = ddy / dist
-            nz = ddz / dist
-            # branch vector from the centre to the contact point on the wall surface: -dist * n
-            # (lever arm r - overlap; README, "The DEM core"), or -r n (c.wall_arm_radius)
-            arm = r if c.wall_arm_radius > 0.0 else dist
-            bx = -arm * nx
-            by = -arm * ny
-            bz = -arm * nz
-            wx = pred[i, W_PRED]
-            wy = pred[i, W_PRED + 1]
-            wz = pred[i, W_PRED + 2]
-            vx = pred[i, V_PRED] + wy * bz - wz * by
-            vy = pred[i, V_PRED + 1] + wz * bx - wx * bz
-            vz = pred[i, V_PRED + 2] + wx * by - wy * bx
-            if walls.omega[w] != 0.0:
-                ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
-                vx -= ux
-                vy -= uy
-                vz -= uz
-            cols[NX, m] = nx
-            cols[NY, m] = ny
-            cols[NZ, m] = nz
-            cols[OVERLAP, m] = r - dist
-            cols[R_EFF, m] = r
-            cols[M_EFF, m] = g.mass[i]
-            cols[VX, m] = vx
-            cols[VY, m] = vy
-            cols[VZ, m] = vz
-            cols[ARM_I, m] = arm
-            grain[m] = i
-            wall[m] = w
-            m += 1 if touch else 0
-            if m == BATCH:
-                contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
-                _wall_scatter(m, g, cols, grain, wall, wacc)
-                m = 0
+        cx, cy, cz, valid = wall_closest(walls, w, x, y, z)
+        ddx = x - cx
+        ddy = y - cy
+        ddz = z - cz
+        dist2 = ddx * ddx + ddy * ddy + ddz * ddz
+        # every candidate is gathered, only one that touches is kept (no branch on it:
+        # whether a candidate touches is hard to predict); its spring is taken from the
+        # grain and zeroed there (one that parted keeps the zero: the scatter writes back
+        # the others'). A NaN touches: the watchdog sees it.
+        touch = valid and not dist2 >= r * r and dist2 != 0.0
+        cols[XI_X, m] = wall_xi[i, w, 0]
+        cols[XI_Y, m] = wall_xi[i, w, 1]
+        cols[XI_Z, m] = wall_xi[i, w, 2]
+        _release(i, w, wall_xi, wall_force)
+        dist = math.sqrt(dist2)
+        nx = ddx / dist
+        ny = ddy / dist
+        nz = ddz / dist
+        # branch vector from the centre to the contact point on the wall surface: -dist * n
+        # (lever arm r - overlap; README, "The DEM core"), or -r n (c.wall_arm_radius)
+        arm = r if c.wall_arm_radius > 0.0 else dist
+        bx = -arm * nx
+        by = -arm * ny
+        bz = -arm * nz
+        wx = pred[i, W_PRED]
+        wy = pred[i, W_PRED + 1]
+        wz = pred[i, W_PRED + 2]
+        vx = pred[i, V_PRED] + wy * bz - wz * by
+        vy = pred[i, V_PRED + 1] + wz * bx - wx * bz
+        vz = pred[i, V_PRED + 2] + wx * by - wy * bx
+        if walls.omega[w] != 0.0:
+            ux, uy, uz = surface_velocity(walls, w, cx, cy, cz)
+            vx -= ux
+            vy -= uy
+            vz -= uz
+        cols[NX, m] = nx
+        cols[NY, m] = ny
+        cols[NZ, m] = nz
+        cols[OVERLAP, m] = r - dist
+        cols[R_EFF, m] = r
+        cols[M_EFF, m] = g.mass[i]
+        cols[VX, m] = vx
+        cols[VY, m] = vy
+        cols[VZ, m] = vz
+        cols[ARM_I, m] = arm
+        grain[m] = i
+        wall[m] = w
+        m += 1 if touch else 0
+        if m == BATCH:
+            contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
+            _wall_scatter(m, g, cols, grain, wall, wacc)
+            m = 0
     contact_law(m, c, 0.0, 0.0, run.dt, run.track, cols)
     _wall_scatter(m, g, cols, grain, wall, wacc)
 
