@@ -147,6 +147,56 @@ def test_the_contact_law_loop_vectorises():
     assert len(bodies) == 2 and "x double>" in ir, bodies
 
 
+@njit(fastmath=FASTMATH, error_model="numpy")
+def _one_contact(c, x, r_eff, m_eff, dt, track):
+    """The compiled scalar law for one contact of inputs x (the columns NX..XI_Z but R_EFF,
+    M_EFF), called once a contact: no loop to vectorise."""
+    return hertz_mindlin(c, x[0], x[1], x[2], x[3], r_eff, m_eff, x[4], x[5], x[6], x[7], x[8],
+                         x[9], dt, track)
+
+
+@pytest.mark.parametrize("alike", [True, False])
+@pytest.mark.parametrize("track", [True, False])
+def test_the_vectorised_law_gives_the_scalar_laws_bits(rng, alike, track):
+    """contact_law's vector loop (branches made selects) against the compiled scalar law, one
+    contact at a time, bit for bit: springs that turned little (the series of the rescale) or
+    much (its square root), new ones (zero), contacts that stick and slide; the reduced radius
+    and mass as constants (alike grains) or columns."""
+    from silostudy.dem.columns import (DISSIPATED, FX, FY, FZ, M_EFF, NEW_XI_X, NEW_XI_Y,
+                                       NEW_XI_Z, NX, NY, NZ, OVERLAP, R_EFF, VX, VY, VZ, XI_X,
+                                       XI_Y, XI_Z)
+    m = columns.BATCH - 3                       # (a vector remainder too)
+    cols = np.zeros((columns.COLUMNS, columns.BATCH))
+    n = rng.normal(size=(m, 3))
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    xi = rng.normal(scale=1e-6, size=(m, 3))
+    kind = rng.integers(0, 3, m)        # 0: nearly in the tangent plane, 1: anywhere, 2: zero
+    xi_t = xi - (xi * n).sum(axis=1)[:, None] * n
+    tilt = rng.uniform(0.0, 5e-3, m) * np.linalg.norm(xi_t, axis=1)   # ratio < 2.5e-5
+    xi = np.where((kind == 0)[:, None], xi_t + tilt[:, None] * n, xi)
+    xi[kind == 2] = 0.0
+    cols[[NX, NY, NZ], :m] = n.T
+    cols[OVERLAP, :m] = rng.uniform(1e-7, 5e-5, m)
+    cols[R_EFF, :m] = 2e-3 if alike else rng.uniform(1e-3, 3e-3, m)
+    cols[M_EFF, :m] = 3e-4 if alike else rng.uniform(1e-4, 5e-4, m)
+    cols[[VX, VY, VZ], :m] = rng.normal(scale=0.2, size=(3, m))
+    cols[[XI_X, XI_Y, XI_Z], :m] = xi.T
+    c = contact(material(e=0.5, mu=0.3))
+    dt = 1e-5
+    columns.contact_law(m, c, 2e-3 if alike else 0.0, 3e-4 if alike else 0.0, dt, track, cols)
+    inputs = [NX, NY, NZ, OVERLAP, VX, VY, VZ, XI_X, XI_Y, XI_Z]
+    reference = np.array([_one_contact(c, np.ascontiguousarray(cols[inputs, q]), cols[R_EFF, q],
+                                       cols[M_EFF, q], dt, track) for q in range(m)]).T
+    outputs = cols[[FX, FY, FZ, NEW_XI_X, NEW_XI_Y, NEW_XI_Z, DISSIPATED], :m]
+    np.testing.assert_array_equal(outputs, reference)
+    # every case is there: sliding (the spring truncated to the Coulomb force) and sticking
+    f_t = reference[:3] - (reference[:3] * n.T).sum(axis=0) * n.T
+    k_t = c.kt * np.sqrt(cols[R_EFF, :m] * cols[OVERLAP, :m])
+    slid = np.isclose(np.linalg.norm(reference[3:6], axis=0) * k_t, np.linalg.norm(f_t, axis=0),
+                      rtol=1e-9)
+    assert 0 < slid.sum() < m and np.all(np.bincount(kind, minlength=3) > 0)
+
+
 def test_split_keeps_the_near_pairs_in_list_order_and_clears_the_others(rng):
     """pairs.split_near on a squeezed scene: the near pairs are those with gap < the shell, in
     list order, with their rows and partners; every other pair's spring is zeroed and its

@@ -6,6 +6,18 @@ their contacts BATCH at a time into `cols` (one row a quantity, index constants 
 instruction; it makes the law's branches into selects; tests/test_pairs.py checks it), and
 scatter the results. The law itself is silostudy.dem.contact.hertz_mindlin, the same function
 the scalar paths inline.
+
+A vector loop pays for both sides of a branch. Tried and dropped (session 22): the spring
+rescale's square root (4 vector square roots a contact, this one taken only where the tangent
+plane turned by more than 1e-4 in a step: no contact of the benchmark scenes) out of the loop:
+the series for every contact, a count of the contacts that needed the root, and a scalar loop
+doing those again (bit-identical). The law alone, over columns in L2, ran ~9% faster in a
+scratch harness; inside the pass, no faster. With the count in the vectorised loop, `python
+benchmarks/kernel_ab.py --base HEAD --kernel pass --rounds 80 [--scene discharge]` (the change
+in the working tree) gave 0.991 +- 0.013 on the settled bed (not resolved) and 0.962 +- 0.006 in
+the discharge (slower); the count without a division, in that loop or in one of its own, did no
+better in a scratch harness of the pass's phases (the law ~5-9 us a step slower; the series
+alone, with no count and so not a correct law, within ~2 us of the law as it is, either way).
 """
 from __future__ import annotations
 
