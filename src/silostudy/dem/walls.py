@@ -41,7 +41,8 @@ class Walls(NamedTuple):
     omega: np.ndarray     # (w,) rad/s about the axis
     # the set bits of Grains.wall_near, grain by grain and each grain's in wall order
     # (with_candidates; none from WallSet.arrays): the pairs that wall_block visits, in one flat
-    # loop (~13-20% faster than a loop over the grains and their bits: session 22)
+    # loop (~1.2x as fast as a loop over the grains and their bits, on the settled bed and in the
+    # discharge: benchmarks/kernel_ab.py --kernel walls, session 22)
     near_grain: np.ndarray  # (candidates,) uint32: the grain i (unsigned: see state.Pairs.near)
     near_wall: np.ndarray   # (candidates,) uint32: the wall w
 
