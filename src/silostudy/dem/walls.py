@@ -237,9 +237,9 @@ def with_candidates(walls: Walls, wall_near: np.ndarray) -> Walls:
 
 
 @kernel()
-def candidates(wall_near, walls):
-    """The set bits w of wall_near[i] as (grain i, wall w) pairs, (c,) uint32 each: grain by
-    grain, each grain's in wall order."""
+def candidates(wall_near, n_walls):
+    """The set bits w of wall_near[i] (all below n_walls, as walls_near sets them) as (grain i,
+    wall w) pairs, (c,) uint32 each: grain by grain, each grain's in wall order."""
     count = 0
     for i in range(wall_near.shape[0]):
         bits = wall_near[i]
@@ -252,7 +252,7 @@ def candidates(wall_near, walls):
     for i in range(wall_near.shape[0]):
         if wall_near[i] == 0:
             continue
-        for w in range(walls):
+        for w in range(n_walls):
             if (wall_near[i] >> w) & 1:
                 grain[t] = i
                 wall[t] = w
