@@ -300,6 +300,7 @@ def test_blocks_split_the_rows_by_work():
     for each grain-wall candidate) to within one row's; walls crowded into the first rows (the
     bottom of a bed) move the first block's end down."""
     from silostudy.dem.stepper import WALL_WEIGHT, block_first_row, row_costs
+    from silostudy.dem.walls import candidates
     rng = np.random.default_rng(3)
     lengths = np.concatenate([rng.integers(0, 12, 300), np.zeros(40, dtype=np.int64)])
     row_start = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
@@ -307,7 +308,7 @@ def test_blocks_split_the_rows_by_work():
     no_walls = np.zeros(n, dtype=np.int64)
     bottom = np.where(np.arange(n) < 60, 0b101, 0).astype(np.int64)    # two walls each
     for wall_near in (no_walls, bottom, rng.integers(0, 8, n)):
-        cost = row_costs(row_start, wall_near)
+        cost = row_costs(row_start, candidates(wall_near, 3)[0])
         work = lengths + WALL_WEIGHT * np.array([bin(w).count("1") for w in wall_near])
         np.testing.assert_array_equal(np.diff(cost), work)
         for blocks in (1, 2, 3, 7):
@@ -315,7 +316,8 @@ def test_blocks_split_the_rows_by_work():
             assert first[0] == 0 and first[-1] == n and all(np.diff(first) >= 0)
             held = np.diff(cost[first])
             assert np.all(np.abs(held - cost[-1] / blocks) <= work.max()), (blocks, held)
-    halves = [block_first_row(1, 2, row_costs(row_start, w)) for w in (no_walls, bottom)]
+    halves = [block_first_row(1, 2, row_costs(row_start, candidates(w, 3)[0]))
+              for w in (no_walls, bottom)]
     assert halves[1] < halves[0]
 
 

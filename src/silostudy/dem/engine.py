@@ -191,7 +191,7 @@ class Engine:
         self.w = with_candidates(self.w, self.wall_near)
         # the threads' blocks follow the rows' work, which changes with the list or the walls near
         # (every change of either ends here)
-        self.cost_start = row_costs(self.row_start, self.wall_near)
+        self.cost_start = row_costs(self.row_start, self.w.near_grain)
 
     def _split(self) -> tuple[Grains, Pairs, Work]:
         """The near pairs of a new or restored list (silostudy.dem.pairs.split_near); returns the

@@ -45,17 +45,16 @@ WALL_WEIGHT = 2
 
 
 @kernel()
-def row_costs(row_start, wall_near):
+def row_costs(row_start, near_grain):
     """Pairs.cost_start: the work of rows 0..i-1 (pairs, plus WALL_WEIGHT per grain-wall
-    candidate: a set bit of wall_near[i]), (n + 1,) int64."""
-    n = wall_near.shape[0]
+    candidate of those rows: the entries of Walls.near_grain, which is sorted by grain), (n + 1,)
+    int64."""
+    n = row_start.shape[0] - 1
     cost = np.empty(n + 1, dtype=np.int64)
     walls = 0
     cost[0] = row_start[0]
     for i in range(n):
-        bits = wall_near[i]
-        while bits != 0:
-            bits &= bits - 1
+        while walls < near_grain.shape[0] and near_grain[walls] == i:
             walls += 1
         cost[i + 1] = row_start[i + 1] + WALL_WEIGHT * walls
     return cost
