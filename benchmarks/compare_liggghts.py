@@ -7,8 +7,10 @@ Needs the `liggghts` executable (Debian: apt-get install liggghts). Makes the be
 `silostudy fill` (the standard benchmark scene), writes it as a LIGGGHTS data file, times LIGGGHTS
 (serial) on it, then silostudy with 1 and 2 threads on the same bed, and prints particle-steps/s.
 The two codes take turns for --rounds rounds and each keeps its best round (the ratios are also
-given per round, with a 95% t interval over rounds), so a slow spell of
-the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
+given per round, with a 95% t interval over rounds, and as the per-round ratios' geometric
+mean with its 95% interval, `*_per_round_geometric` [value, low, high]: the arithmetic mean of
+ratios rises with the noise of their denominators, the geometric one does not), so a slow spell
+of the machine does not favour either. The discharge scene (30 mm orifice, bottom at 1 Hz) is
 timed on the same bed in the same rounds, per grain in the silo. --skins: silostudy's neighbour skins (grain diameters) to
 time, serially, on the same bed (LIGGGHTS keeps its 2 mm skin); --discharge-skins the same for
 the discharge scene, whose fast grains below the orifice trigger a rebuild every ~75 steps.
@@ -41,7 +43,7 @@ from second_cpu import LOOPS, second_cpu_rates, sweep_rate, sweeps_for
 
 from silostudy.bench import (TWO_THREAD_TARGET, bench_bed, bench_engine, bench_study, best_rate,
                              print_and_save)
-from silostudy.reduce.intervals import replicate_interval
+from silostudy.reduce.intervals import geometric_interval, replicate_interval
 from silostudy.silo.config import study_from_dict
 
 HERE = Path(__file__).parent
@@ -242,16 +244,20 @@ def main() -> None:
     out = {"particles": a.particles, "steps": a.steps, "rounds": a.rounds, **best,
            **{k: best[num] / best[den] for k, (num, den) in ratios.items()}}
     # the same ratios within each round (both figures from the same spell of the machine), with
-    # the 95% t interval over rounds: the figure to quote, with its interval
-    for k, (num, den) in ratios.items():
-        est = replicate_interval([r[num] / r[den] for r in rounds])
+    # the 95% t interval over rounds: the figure to quote, with its interval; and their
+    # geometric mean with its interval [value, low, high] (reduce.intervals.geometric_interval:
+    # the arithmetic mean of ratios rises with the noise of their denominators)
+    def per_round(k, values):
+        est = replicate_interval(values)
         out[f"{k}_per_round"] = est.value
         out[f"{k}_per_round_ci95"] = est.half_width
+        out[f"{k}_per_round_geometric"] = list(geometric_interval(values)[:3])
+
+    for k, (num, den) in ratios.items():
+        per_round(k, [r[num] / r[den] for r in rounds])
     for k in ("discharge_over_settled_interleaved", "thread_scaling_interleaved",
               "second_cpu_gain_interleaved", "latency_chain_gain_interleaved"):
-        est = replicate_interval([r[k] for r in rounds])
-        out[f"{k}_per_round"] = est.value
-        out[f"{k}_per_round_ci95"] = est.half_width
+        per_round(k, [r[k] for r in rounds])
     # silostudy's two-thread gain as a share of the loop's, turn by turn: above 1 where the
     # second CPU helps memory-bound work more than compute-bound work (hardware threads)
     est = replicate_interval([r["thread_scaling_interleaved"] / r["second_cpu_gain_interleaved"]

@@ -10,8 +10,8 @@ import pytest
 
 from silostudy.reduce.flowrate import run_flow_rate
 from silostudy.reduce.intervals import (FlowingRule, blocking_interval, clopper_pearson,
-                                        flowing_at, paired_contrast, replicate_interval,
-                                        stein_total)
+                                        flowing_at, geometric_interval, paired_contrast,
+                                        replicate_interval, stein_total)
 from silostudy.synthetic import fill_rate, synthetic_discharge
 
 RULE = FlowingRule(skip=0.2, max_fraction=0.9, min_flowing_time=0.1)
@@ -95,6 +95,29 @@ def test_paired_contrast_covers_the_true_ratio_and_cancels_the_fill():
     assert abs(width - 1.0) < 0.1, width
     widening = np.median([u for _, u in wide]) / np.median([u for _, u in none])
     assert widening > 1.3, widening
+
+
+def test_geometric_interval_of_speed_ratios_covers_the_typical_ratio(rng):
+    """Two codes timed in 24 rounds, each round's rate off its typical value by log-normal
+    noise of 30% (a noisy shared machine), typical ratio 2.6: the geometric interval covers 2.6
+    in 92-98% of 1000 ensembles; the t interval of the arithmetic mean of the per-round ratios,
+    pulled up by the noise of the denominators, covers it less often (below 92%). The geometric
+    mean of the reciprocals is the reciprocal, its bounds swapped."""
+    truth, sd, rounds = 2.6, 0.3, 24
+    geometric = arithmetic = 0
+    for _ in range(ENSEMBLES):
+        r = truth * np.exp(rng.normal(0, sd, rounds) - rng.normal(0, sd, rounds))
+        value, low, high, n = geometric_interval(r)
+        assert n == rounds and low < value < high
+        geometric += low <= truth <= high
+        arithmetic += covered(replicate_interval(r), truth)
+    assert 0.92 <= geometric / ENSEMBLES <= 0.98, geometric / ENSEMBLES
+    assert arithmetic / ENSEMBLES < 0.92, arithmetic / ENSEMBLES
+    back = geometric_interval(1.0 / r)
+    assert np.allclose(back[:3], (1 / value, 1 / high, 1 / low), rtol=1e-12)
+    # non-positive and non-finite ratios are left out; one value has no interval
+    one = geometric_interval([2.0, 0.0, -1.0, np.nan])
+    assert one[0] == pytest.approx(2.0) and np.isnan(one[1]) and np.isnan(one[2]) and one[3] == 1
 
 
 def test_blocking_is_exact_for_white_noise_and_wider_for_correlated_series(rng):

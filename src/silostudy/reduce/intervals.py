@@ -215,6 +215,25 @@ def ratio_within(num: Estimate, den: Estimate) -> Estimate:
     return Estimate(c - 1.0, abs(c) * rel, min(num.n, den.n), WITHIN_RUN)
 
 
+def geometric_interval(ratios) -> tuple[float, float, float, int]:
+    """(geometric mean, low, high, n) of positive ratios: the t interval of the mean of their
+    logarithms, exponentiated (95%; NaN bounds below 2 finite positive values).
+
+    For speed ratios measured in rounds (two codes' rates in the same spell of a machine): the
+    arithmetic mean of per-round ratios a/b lies above a/b's typical value by about the
+    variance of the denominators' noise, and does not turn into the mean of b/a's reciprocal;
+    the geometric mean does (GM(b/a) = 1 / GM(a/b)), and its interval is exact for log-normal
+    noise. The interval is not symmetric about the value."""
+    r = np.asarray(ratios, dtype=float)
+    r = r[np.isfinite(r) & (r > 0)]
+    if len(r) == 0:
+        return math.nan, math.nan, math.nan, 0
+    est = replicate_interval(np.log(r))
+    if not np.isfinite(est.half_width):
+        return math.exp(est.value), math.nan, math.nan, est.n
+    return math.exp(est.value), math.exp(est.low), math.exp(est.high), est.n
+
+
 def paired_contrast(num, den) -> Estimate:
     """Mean over replicates of num_r / den_r - 1 (pairs where both are finite and den_r != 0)."""
     a = np.asarray(num, dtype=float)
