@@ -6,7 +6,7 @@ import pytest
 from silostudy.reduce.fits import eq1, fits_table
 from silostudy.reduce.findings import CONTRADICTED, REPRODUCED, UNRESOLVED, findings_table
 from silostudy.reduce.flowrate import flowrate_table
-from silostudy.reduce.intervals import FlowingRule
+from silostudy.reduce.intervals import FlowingRule, clopper_pearson
 from silostudy.synthetic import synthetic_discharge
 
 d = 5.8e-3
@@ -69,6 +69,23 @@ def test_noise_larger_than_the_effect_leaves_the_claims_unresolved():
     assert v[3] == UNRESOLVED, table.detail.values[2]
     # three fills all clogged: Clopper-Pearson [0.29, 1] does not exclude 1/2
     assert v[1] == UNRESOLVED
+
+
+def test_the_table_gives_each_claims_own_interval_not_one_made_symmetric():
+    """Clopper-Pearson's interval of 3 of 3 fills clogged is [0.29, 1] and a bootstrap's
+    percentiles need not lie evenly about the value: ci95_low and ci95_high are those bounds
+    (the table once gave value +- the larger distance, a clogged fraction up to 1.71)."""
+    flow = flowrate_table(study(3, dip=0.05, noise=3.0, spread=0.08), RULE)
+    fits = fits_table(flow, draws=200)
+    table = findings_table(flow, fits).set_index(claim="claim")
+    one = table.sel(claim=1)
+    assert float(one.value) == 1.0
+    assert (float(one.ci95_low), float(one.ci95_high)) == pytest.approx(clopper_pearson(3, 3))
+    for claim, name in ((4, "C_ratio"), (5, "Dmin_slope")):
+        row = table.sel(claim=claim)
+        bounds = tuple(float(b) for b in fits[f"{name}_interval"].values)
+        assert (float(row.ci95_low), float(row.ci95_high)) == pytest.approx(bounds), claim
+        assert bounds[0] <= float(row.value) <= bounds[1]
 
 
 def test_one_fill_never_decides_a_verdict():

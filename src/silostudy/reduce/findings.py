@@ -63,6 +63,10 @@ class Finding:
     rule: str
     detail: str = ""
     parts: list[str] = field(default_factory=list)
+    #: the statistic's 95% interval where it is not value +- estimate.half_width (Clopper-
+    #: Pearson, a bootstrap's percentiles): the table's ci95_low and ci95_high; the estimate
+    #: then carries the larger of its two distances from the value
+    bounds: tuple[float, float] | None = None
 
 
 def _decided(est: Estimate, min_fills: int = 2) -> str | None:
@@ -86,6 +90,21 @@ def _combine(verdicts: list[str]) -> str:
 
 def _fmt(est: Estimate, pct: bool = True) -> str:
     return interval_text(est.value, est.half_width, n=est.n, percent=pct, missing="n/a")
+
+
+def _fmt_bounds(est: Estimate, lo: float, hi: float, pct: bool = True, scale: float = 1.0) -> str:
+    """'+6.9% [-25.9, +83.3] (n = 3)': the value with an interval not symmetric about it."""
+    if not np.isfinite(est.value):
+        return "n/a"
+    k, unit = (100.0, "%") if pct else (scale, "")
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return f"{k * est.value:+.1f}{unit} (no interval)"
+    return f"{k * est.value:+.1f}{unit} [{k * lo:+.1f}, {k * hi:+.1f}] (n = {est.n})"
+
+
+def _excludes(lo: float, hi: float, x: float = 0.0) -> bool:
+    """The interval [lo, hi] lies wholly on one side of x."""
+    return bool(np.isfinite(lo) and np.isfinite(hi) and (lo > x or hi < x))
 
 
 def _per_replicate(table: xr.Dataset, var: str, D: float, f: float) -> np.ndarray:
@@ -112,7 +131,7 @@ def claim1(flow: xr.Dataset, d: float) -> Finding:
             "(Clopper-Pearson 95% intervals on the side); contradicted if an interval lies on the "
             "wrong side")
     verdicts, parts = [], []
-    weakest = None
+    weakest, bounds = None, None
     for D in flow.D.values:
         cell = flow.sel(D=D, f=0.0)
         n = int(cell.n_runs)
@@ -127,11 +146,12 @@ def claim1(flow: xr.Dataset, d: float) -> Finding:
             v = REPRODUCED if hi < CLOG_MAJORITY else CONTRADICTED if lo > CLOG_MAJORITY else UNRESOLVED
         verdicts.append(v)
         parts.append(f"D = {D / d:.2f} d: {k}/{n} clogged [{lo:.2f}, {hi:.2f}] -> {v}")
-        if small and (weakest is None or lo < weakest.low):
+        if small and (bounds is None or lo < bounds[0]):
             weakest = Estimate(k / n, max(k / n - lo, hi - k / n), n, "Clopper-Pearson")
+            bounds = (lo, hi)
     stat = weakest or NAN_ESTIMATE
     return Finding(1, f"clogged fraction at f = 0, smallest among D/d < {CLOG_PERMANENT_BELOW}",
-                   stat, _combine(verdicts), rule, "; ".join(parts), parts)
+                   stat, _combine(verdicts), rule, "; ".join(parts), parts, bounds)
 
 
 def flows_at_f0(flow: xr.Dataset, D: float) -> bool:
@@ -245,18 +265,21 @@ def claim4(fits: xr.Dataset, reps: int) -> Finding:
     a2 = _bootstrap_estimate(fits, "alpha2_slope", reps)
     why = _decided(c, 3)
     lo, hi = _bounds(fits, "C_ratio")
+    a1_bounds, a2_bounds = _bounds(fits, "alpha1_slope"), _bounds(fits, "alpha2_slope")
     if why:
         v = UNRESOLVED
     elif lo > C_CONSTANT or hi < -C_CONSTANT:
         v = CONTRADICTED
-    elif lo >= -C_CONSTANT and hi <= C_CONSTANT and a1.excludes(0) and a2.excludes(0):
+    elif (lo >= -C_CONSTANT and hi <= C_CONSTANT and _excludes(*a1_bounds)
+          and _excludes(*a2_bounds)):
         v = REPRODUCED
     else:
         v = UNRESOLVED
-    detail = (f"C ratio {_fmt(c)}; alpha1 slope {_fmt(a1, False)} Hz-1; alpha2 slope "
-              f"{_fmt(Estimate(a2.value * 1e3, a2.half_width * 1e3, a2.n, a2.method), False)} "
-              "mm Hz-1" + (f" ({why})" if why else ""))
-    return Finding(4, "C(f_max) / C(f_min) - 1", c, v, rule, detail)
+    detail = (f"C ratio {_fmt_bounds(c, lo, hi)}; alpha1 slope "
+              f"{_fmt_bounds(a1, *a1_bounds, pct=False)} Hz-1; alpha2 slope "
+              f"{_fmt_bounds(a2, *a2_bounds, pct=False, scale=1e3)} mm Hz-1"
+              + (f" ({why})" if why else ""))
+    return Finding(4, "C(f_max) / C(f_min) - 1", c, v, rule, detail, bounds=(lo, hi))
 
 
 def _bounds(fits: xr.Dataset, name: str) -> tuple[float, float]:
@@ -281,7 +304,7 @@ def claim5(fits: xr.Dataset, reps: int, d: float) -> Finding:
               f"{d0:.2f} d [{d0_lo:.2f}, {d0_hi:.2f}], "
               f"{'contains' if inside else 'excludes'} the paper's {PAPER_DMIN0} d"
               + (f" ({why})" if why else ""))
-    return Finding(5, "slope of Dmin(f) (m/Hz)", s, v, rule, detail)
+    return Finding(5, "slope of Dmin(f) (m/Hz)", s, v, rule, detail, bounds=(lo, hi))
 
 
 def claim6(cg: xr.Dataset | None, flow: xr.Dataset, d: float) -> Finding:
@@ -404,8 +427,10 @@ def findings_table(flow: xr.Dataset, fits: xr.Dataset, cg: xr.Dataset | None = N
         {"claim_text": ("claim", [CLAIMS[r.claim] for r in rows]),
          "statistic": ("claim", [r.statistic for r in rows]),
          "value": ("claim", [r.estimate.value for r in rows], {"units": "1"}),
-         "ci95_low": ("claim", [r.estimate.low for r in rows], {"units": "1"}),
-         "ci95_high": ("claim", [r.estimate.high for r in rows], {"units": "1"}),
+         "ci95_low": ("claim", [r.bounds[0] if r.bounds else r.estimate.low for r in rows],
+                      {"units": "1"}),
+         "ci95_high": ("claim", [r.bounds[1] if r.bounds else r.estimate.high for r in rows],
+                       {"units": "1"}),
          "n_fills": ("claim", [r.estimate.n for r in rows], {"units": "1"}),
          "interval_method": ("claim", [r.estimate.method for r in rows]),
          "verdict": ("claim", [r.verdict for r in rows]),
