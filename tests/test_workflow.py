@@ -27,6 +27,37 @@ def test_smoke_study_tables_have_dims_and_units(smoke_study):
 
 
 @pytest.mark.slow
+def test_smoke_summary_is_the_tables_numbers_with_their_intervals(smoke_study):
+    """tables/summary.md (the README's block) is summary_markdown of the study's own tables:
+    every flowing Q in g/s with its half-width, every clog, every claim's verdict."""
+    from silostudy.reduce.findings import CLOG_MAJORITY
+    from silostudy.reduce.summary import summary_markdown
+    tables = smoke_study / "results/smoke/tables"
+    flow, fits, findings = (xr.load_dataset(tables / f"{t}.nc")
+                            for t in ("flowrate", "fits", "findings"))
+    text = (tables / "summary.md").read_text()
+    assert text == summary_markdown(flow, fits, findings)
+    d = flow.attrs["grain_diameter"]
+    rows = {line.split("|")[1].strip(): line.split("|")[2:-1] for line in text.splitlines()
+            if line.startswith("| ") and " mm (" in line}
+    assert len(rows) == flow.sizes["D"]
+    for D in flow.D.values:
+        cells = rows[f"{D * 1e3:g} mm ({D / d:.2f} d)"]
+        for j, f in enumerate(flow.f.values):
+            c = flow.sel(D=D, f=f)
+            if float(c.clogged_fraction) > CLOG_MAJORITY:
+                assert "clogged for good" in cells[j]
+            elif np.isfinite(float(c.Q)):
+                q, h = 1e3 * float(c.Q), 1e3 * float(c.Q_ci95)
+                assert cells[j].strip() == f"{q:.1f} +- {h:.1f}", (D, f, cells[j])
+            else:
+                assert cells[j].strip() == "-"
+    for claim, verdict in zip(findings.claim.values, findings.verdict.values):
+        assert any(line.startswith(f"| {int(claim)}. ") and f"| {verdict}" in line
+                   for line in text.splitlines()), claim
+
+
+@pytest.mark.slow
 def test_smoke_coarse_graining_tables_and_mass_flux_check(smoke_study):
     table = xr.open_dataset(smoke_study / "results/smoke/tables/kinetic_pressure.nc")
     assert table.kinetic_pressure.dims == ("D", "f")

@@ -1,5 +1,5 @@
-# Reducers: per-run records -> flowrate.nc -> contrasts.nc, fits.nc -> findings.nc (pure
-# functions in silostudy.reduce; the scripts only read and write files).
+# Reducers: per-run records -> flowrate.nc -> contrasts.nc, fits.nc -> findings.nc -> summary.md
+# (pure functions in silostudy.reduce; the scripts only read and write files).
 
 
 rule flowrate:
@@ -74,3 +74,20 @@ rule findings:
         ENV
     script:
         "../scripts/findings.py"
+
+
+rule summary:
+    """Q, the fits and the claims as markdown, every number with its 95% interval (the README's
+    `default` block: silostudy splice README.md --block default --from tables/summary.md)."""
+    input:
+        flowrate=rules.flowrate.output[0],
+        fits=rules.fits.output[0],
+        findings=rules.findings.output[0],
+    output:
+        f"{ROOT}/tables/summary.md",
+    log:
+        f"{ROOT}/logs/summary.log",
+    conda:
+        ENV
+    script:
+        "../scripts/summary.py"
