@@ -115,3 +115,26 @@ def test_fits_table_from_a_flowrate_table():
     assert np.allclose(fits.Dmin.values, a2 * np.log(a1), rtol=1e-4)
     assert fits.Dmin.attrs["units"] == "m"
     assert fits.covariance.dims == ("f", "param", "param2")
+
+
+def test_summary_fits_table_reads_each_interval_as_given_and_its_slope_verdict_by_its_bounds():
+    """summary.md's fit lines: the bootstrap's bounds as they are (not made symmetric), and the
+    Dmin(f) slope resolved when its interval excludes 0, however unevenly it lies about the
+    value (slope 0.1 mm/Hz in [0.05, 0.5]: resolved; a symmetric reading, 0.1 +- 0.225, is not)."""
+    from silostudy.reduce.summary import fits_markdown
+    d, f = 5.8e-3, np.array([0.3, 1.0])
+    bound = ("f", "bound")
+    fits = xr.Dataset(
+        {"C": ("f", [1800.0, 1900.0]), "C_interval": (bound, [[1600.0, 2400.0], [1500.0, 2000.0]]),
+         "alpha1": ("f", [1.5, 1.2]), "alpha1_interval": (bound, [[1.1, 2.2], [1.0, 1.7]]),
+         "alpha2": ("f", [0.02, 0.03]), "alpha2_interval": (bound, [[0.015, 0.04], [0.02, 0.07]]),
+         "Dmin": ("f", [0.01, 0.006]), "Dmin_interval": (bound, [[0.006, 0.012], [-0.001, 0.009]]),
+         "fit_status": ("f", ["ok", "ok"]), "Dmin_slope": 1e-4,
+         "Dmin_slope_interval": ("bound", [5e-5, 5e-4]), "Dmin_at_f0": 0.012,
+         "Dmin_at_f0_interval": ("bound", [0.0066, 0.0169])},
+        coords={"f": f, "bound": ["low", "high"]})
+    text = "\n".join(fits_markdown(fits, d))
+    assert "| 0.3 | 1.8e+03 [1.6e+03, 2.4e+03] | 1.5 [1.1, 2.2] | 20 [15, 40] |" in text
+    assert f"slope {1e-4 / d:.3g} [{5e-5 / d:.3g}, {5e-4 / d:.3g}] d/Hz (resolved)" in text
+    fits["Dmin_slope_interval"] = ("bound", [-5e-5, 5e-4])
+    assert "d/Hz (not resolved)" in "\n".join(fits_markdown(fits, d))
