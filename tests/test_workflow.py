@@ -1,4 +1,5 @@
 """Rule-level tests: the smoke study through `snakemake` end to end, and config validation."""
+import re
 import subprocess
 
 import numpy as np
@@ -53,8 +54,10 @@ def test_smoke_summary_is_the_tables_numbers_with_their_intervals(smoke_study):
             else:
                 assert cells[j].strip() == "-"
     for claim, verdict in zip(findings.claim.values, findings.verdict.values):
-        assert any(line.startswith(f"| {int(claim)}. ") and f"| {verdict}" in line
-                   for line in text.splitlines()), claim
+        line = next(l for l in text.splitlines() if l.startswith(f"| {int(claim)}. "))
+        # five cells: a pipe inside one (claim 6's |P_z|) is escaped
+        cells = re.split(r"(?<!\\)\|", line)[1:-1]
+        assert len(cells) == 5 and cells[-1].strip().startswith(str(verdict)), line
 
 
 @pytest.mark.slow

@@ -26,6 +26,11 @@ def _interval(value: float, low: float, high: float, scale: float = 1.0, digits:
     return f"{v} [{scale * low:.{digits}g}, {scale * high:.{digits}g}]"
 
 
+def _text(value) -> str:
+    """A table cell's text, its pipes escaped (<P_z>'s |P_z| would split the cell)."""
+    return str(value).replace("|", "\\|")
+
+
 def _q_cell(c: xr.Dataset) -> str:
     """Q +- its half-width in g/s; '-' with the share of fills that clogged for good, where most
     did."""
@@ -88,9 +93,9 @@ def findings_markdown(findings: xr.Dataset) -> list[str]:
         r = findings.isel(claim=k)
         flag = " (rests on a run beyond the accuracy limit)" if int(r.beyond_accuracy) else ""
         value = _interval(float(r.value), float(r.ci95_low), float(r.ci95_high))
-        lines.append(f"| {int(r.claim)}. {r.claim_text.values} | {r.statistic.values} | "
-                     f"{value} ({r.interval_method.values}) | {int(r.n_fills)} | "
-                     f"{r.verdict.values}{flag} |")
+        lines.append(f"| {int(r.claim)}. {_text(r.claim_text.values)} | "
+                     f"{_text(r.statistic.values)} | {value} ({_text(r.interval_method.values)}) "
+                     f"| {int(r.n_fills)} | {r.verdict.values}{flag} |")
     return lines
 
 
