@@ -2,6 +2,7 @@
 import pytest
 
 from silostudy.cli import main
+from silostudy.io import write_text
 from silostudy.readme import splice
 
 DOC = "# Title\n\ntext\n<!-- t:begin -->\nold table\n<!-- t:end -->\nafter\n"
@@ -26,3 +27,13 @@ def test_the_command_writes_the_file_and_refuses_a_bad_block(tmp_path, capsys):
     assert "<!-- t:begin -->\nnew\n<!-- t:end -->" in doc.read_text()
     assert main(["splice", str(doc), "--block", "zz", "--from", str(src)]) == 2
     assert "block 'zz'" in capsys.readouterr().err
+
+
+def test_a_text_output_that_fails_to_write_leaves_the_old_file_and_no_partial(tmp_path):
+    doc = tmp_path / "README.md"
+    write_text(DOC, doc)
+    assert doc.read_text() == DOC and not list(tmp_path.glob("*.partial"))
+    with pytest.raises(UnicodeEncodeError):       # a lone surrogate fails mid-write, in UTF-8
+        write_text("new text, then \udc80", doc)
+    assert doc.read_text() == DOC                 # a direct write would have truncated it
+    assert not list(tmp_path.glob("*.partial"))

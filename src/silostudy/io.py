@@ -26,6 +26,21 @@ def partial_path(path: Path) -> Path:
     return path.with_name(path.name + ".partial")
 
 
+def write_text(text: str, path: str | Path) -> Path:
+    """Write a text output (markdown, HTML) atomically, UTF-8, creating its folder; a write
+    that fails leaves the file as it was and no partial."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = partial_path(path)
+    try:
+        tmp.write_text(text, encoding="utf-8")
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    os.replace(tmp, path)
+    return path
+
+
 def write_netcdf(ds: xr.Dataset, path: str | Path, provenance: dict | None = None) -> Path:
     """Write a dataset atomically (NETCDF4, zlib level 1 on float variables), with the git state
     of silostudy, the `provenance` attributes given (silostudy.provenance.provenance) and the CF

@@ -6,9 +6,10 @@ table in the README is the one a study wrote (e.g. results/tradeoff/profiles.md)
 """
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
+
+from .io import write_text
 
 
 def splice(text: str, block: str, content: str) -> str:
@@ -26,7 +27,4 @@ def splice(text: str, block: str, content: str) -> str:
 def splice_file(path: str | Path, block: str, source: str | Path) -> None:
     """Splice `source`'s text into block `block` of the file at `path` (written atomically)."""
     path = Path(path)
-    text = splice(path.read_text(), block, Path(source).read_text())
-    tmp = path.with_name(path.name + ".partial")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    write_text(splice(path.read_text(), block, Path(source).read_text()), path)

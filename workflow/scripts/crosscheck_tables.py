@@ -1,11 +1,10 @@
 """Rule cc_tables: both codes' records and the variants' -> crosscheck.nc, sensitivity.nc and the
 figure."""
-import os
 import sys
 
 import xarray as xr
 
-from silostudy.io import write_netcdf
+from silostudy.io import write_netcdf, write_text
 from silostudy.plots.crosscheck import crosscheck_figure
 from silostudy.provenance import for_rule
 from silostudy.reduce.crosscheck import crosscheck_markdown, crosscheck_table, sensitivity_table
@@ -36,8 +35,6 @@ prov = for_rule(snakemake)
 write_netcdf(table, snakemake.output.table, provenance=prov)
 write_netcdf(sens, snakemake.output.sensitivity, provenance=prov)
 crosscheck_figure(table, sens, snakemake.output.figure, d=float(p.grain_diameter))
-tmp = snakemake.output.markdown + ".partial"
-with open(tmp, "w") as fh:
-    fh.write(crosscheck_markdown(table, sens, float(p.grain_diameter)))
-os.replace(tmp, snakemake.output.markdown)
+write_text(crosscheck_markdown(table, sens, float(p.grain_diameter)),
+           snakemake.output.markdown)
 print(table, sens, file=sys.stderr)

@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..io import write_text
+
 ERRORS = ("_ci95", "_stderr")
 STYLE = ("body{font-family:sans-serif;font-size:13px;margin:1em}"
          "table{border-collapse:collapse;margin:0.5em 0 1.5em}"
@@ -160,10 +162,5 @@ def dataset_html(ds: xr.Dataset, title: str) -> str:
 def write_table_html(table: str | Path, out: str | Path) -> Path:
     """Render the netCDF `table` into the HTML file `out` (written atomically)."""
     ds = xr.load_dataset(table)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".partial")
     render = findings_html if "verdict" in ds else dataset_html
-    tmp.write_text(render(ds, Path(table).stem), encoding="utf-8")
-    tmp.replace(out)
-    return out
+    return write_text(render(ds, Path(table).stem), out)
