@@ -112,8 +112,8 @@ def print_and_save(figures: dict, path: str | None) -> None:
     text = json.dumps(figures, indent=1)
     print(text)
     if path:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(text)
+        from .io import write_text
+        write_text(text, path)
 
 
 def best_rate(engine, steps: int, repeats: int = 3, between=None, chunk: int | None = None) -> float:
@@ -193,9 +193,8 @@ def run_bench(n: int, steps: int, threads: int, scene: str = "settled", skin: fl
 def main(args) -> None:
     result = run_bench(args.particles, args.steps, args.threads, args.scene, args.skin)
     if args.save:
-        path = Path(args.save)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(result, indent=1))
+        from .io import write_text
+        write_text(json.dumps(result, indent=1), args.save)
     if args.json:
         print(json.dumps(result, indent=1))
     else:

@@ -4,7 +4,7 @@ import sys
 import xarray as xr
 import yaml
 
-from silostudy.io import core_seconds, write_netcdf
+from silostudy.io import core_seconds, write_netcdf, write_text
 from silostudy.provenance import for_rule
 from silostudy.plan import Precision, make_plan, replicates_of
 from silostudy.reduce.cgfields import kinetic_pressure_table
@@ -31,8 +31,7 @@ plan = make_plan(precision, flow, fields, run_cost, sum(fill_costs) / len(fill_c
 replicates = replicates_of(plan, list(flow.D.values), precision.pilot_replicates)
 labels = {f"{D * 1e3:g}": n for D, n in replicates.items()}
 write_netcdf(plan, snakemake.output.plan, provenance=for_rule(snakemake))
-with open(snakemake.output.replicates, "w") as fh:
-    yaml.safe_dump({D: labels[D] for D, _ in p.cells}, fh)
+write_text(yaml.safe_dump({D: labels[D] for D, _ in p.cells}), snakemake.output.replicates)
 print(f"pilot: {precision.pilot_replicates} fills, {spent / 3600:.3g} core-hours; planned in all "
       f"{plan.attrs['planned_cost_core_hours']:.3g} of {precision.budget_core_hours:g} core-hours",
       file=log)

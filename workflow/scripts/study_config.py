@@ -4,7 +4,8 @@ import json
 
 import yaml
 
-with open(snakemake.output[0], "w") as fh:
-    yaml.safe_dump(json.loads(snakemake.params.doc), fh, sort_keys=True)
+from silostudy.io import write_text
+
+write_text(yaml.safe_dump(json.loads(snakemake.params.doc), sort_keys=True), snakemake.output[0])
 with open(snakemake.log[0], "w") as fh:
     fh.write(snakemake.params.hashes + "\n")

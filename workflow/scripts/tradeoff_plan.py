@@ -3,6 +3,7 @@ import sys
 
 import yaml
 
+from silostudy.io import write_text
 from silostudy.tradeoff import (bad_rungs, fills_on_disk, fresh_core_seconds, plan_replicates,
                                 read_entries, run_values)
 
@@ -17,8 +18,7 @@ already = fills_on_disk(p.root, [tuple(r) for r in p.every_run], p.seeds)
 plan, need, cost = plan_replicates(values, levers, p.targets, p.replicates["pilot"],
                                    p.replicates["max"], p.replicates["budget_core_hours"], rung_sim,
                                    already)
-with open(snakemake.output[0], "w") as fh:
-    yaml.safe_dump({k: int(v) for k, v in plan.items()}, fh)
+write_text(yaml.safe_dump({k: int(v) for k, v in plan.items()}), snakemake.output[0])
 print(f"replicates needed per lever (Stein, capped at {p.replicates['max']}): {need}", file=log)
 print(f"planned per simulation: {plan}", file=log)
 budget = p.replicates["budget_core_hours"]

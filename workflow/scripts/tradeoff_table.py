@@ -2,7 +2,7 @@
 figure, certified.nc and the profile table (markdown)."""
 import sys
 
-from silostudy.io import write_netcdf
+from silostudy.io import write_netcdf, write_text
 from silostudy.provenance import for_rule
 from silostudy.plots.tradeoff import error_vs_cost
 from silostudy.tradeoff import certified_table, profile_table, read_entries, run_values, tradeoff_table
@@ -19,6 +19,5 @@ write_netcdf(values, snakemake.output.values, provenance=prov)
 write_netcdf(table, snakemake.output.table, provenance=prov)
 write_netcdf(certified, snakemake.output.certified, provenance=prov)
 error_vs_cost(table, snakemake.output.figure)
-with open(snakemake.output.profiles, "w") as fh:
-    fh.write(profile_table(certified) + "\n")
+write_text(profile_table(certified) + "\n", snakemake.output.profiles)
 print(table, file=sys.stderr)

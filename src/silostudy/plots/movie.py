@@ -17,6 +17,7 @@ import xarray as xr
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.collections import EllipseCollection
 
+from ..io import write_text
 from ..silo.geometry import walls_of
 from ..validate import ConfigError
 from . import style  # noqa: F401  (backend and look)
@@ -98,11 +99,7 @@ def movie_page(gif: str | Path, out: str | Path, title: str = "") -> Path:
     whose viewer shows PNG/SVG/JPEG and HTML pages but offers GIFs only as downloads."""
     data = base64.b64encode(Path(gif).read_bytes()).decode("ascii")
     title = html.escape(title or Path(gif).stem)
-    out = Path(out)
-    tmp = out.with_name(out.name + ".partial")
-    tmp.write_text(f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
-                   "</head><body style='margin:0;text-align:center;font-family:sans-serif'>"
-                   f"<p>{title}</p><img alt='{title}' src='data:image/gif;base64,{data}'>"
-                   "</body></html>", encoding="utf-8")
-    tmp.replace(out)
-    return out
+    return write_text(f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
+                      "</head><body style='margin:0;text-align:center;font-family:sans-serif'>"
+                      f"<p>{title}</p><img alt='{title}' src='data:image/gif;base64,{data}'>"
+                      "</body></html>", out)
