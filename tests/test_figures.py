@@ -30,3 +30,21 @@ def test_fig10_says_which_run_clogged_where_its_map_would_be(tmp_path, monkeypat
         assert flowing.get_title() == "D = 20 mm, f = 1 Hz"
     finally:
         plt.close(fig)
+
+
+def test_fig11_names_the_frequencies_without_a_kinetic_pressure(tmp_path, monkeypatch):
+    """A (D, f) without a flowing run has no <p_k>; its curve's legend says at which f."""
+    figures = []
+    monkeypatch.setattr(fields, "save", lambda fig, path: figures.append(fig))
+    pk = np.array([[np.nan, 5.0, 7.0], [20.0, 19.0, 21.0]])
+    table = xr.Dataset({"kinetic_pressure": (("D", "f"), pk),
+                        "kinetic_pressure_ci95": (("D", "f"), np.full((2, 3), 1.0))},
+                       coords={"D": [0.0145, 0.036], "f": [0.0, 0.3, 1.0]})
+    fields.fig11_kinetic_pressure_vs_f(table, tmp_path / "fig11")
+    (fig,) = figures
+    try:
+        small, large = (ax.get_legend().get_texts() for ax in fig.axes[:2])
+        assert [t.get_text() for t in small] == ["D = 14.5 mm\n(f = 0 Hz: no flowing run)"]
+        assert [t.get_text() for t in large] == ["D = 36 mm"]
+    finally:
+        plt.close(fig)

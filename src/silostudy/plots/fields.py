@@ -150,7 +150,8 @@ def fig10_kinetic_pressure_maps(means_by_d: dict[float, list[xr.Dataset]], path)
 
 def fig11_kinetic_pressure_vs_f(table: xr.Dataset, path, small=None, large=None):
     """<p_k>(f) with 95% CI: (a) small orifices, absolute; (b) large ones, over the f = 1 Hz value."""
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+    # one f axis for both (a frequency without a value in (a) stays on it, empty)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
     D = table.D.values
     small = D[: max(1, len(D) // 2)] if small is None else small
     large = D[len(D) // 2:] if large is None else large
@@ -158,20 +159,27 @@ def fig11_kinetic_pressure_vs_f(table: xr.Dataset, path, small=None, large=None)
     def colour(sel):        # (as Figs. 2 and 4: the same D, the same colour)
         return diameter_colour(int(np.argmin(np.abs(D - float(sel.D)))), len(D))
 
+    def label(sel):         # a frequency without a value says so (clogged or not run: Fig. 10)
+        missing = sel.f.values[np.isnan(sel.kinetic_pressure.values)]
+        text = f"D = {float(sel.D) * 1e3:g} mm"
+        if missing.size:
+            text += f"\n(f = {', '.join(f'{x:g}' for x in missing)} Hz: no flowing run)"
+        return text
+
     for d in small:
         sel = table.sel(D=d, method="nearest")
         a.errorbar(sel.f, sel.kinetic_pressure, yerr=sel.kinetic_pressure_ci95, fmt="o-", capsize=3,
-                   color=colour(sel), label=f"D = {float(sel.D) * 1e3:g} mm")
+                   color=colour(sel), label=label(sel))
     for d in large:
         sel = table.sel(D=d, method="nearest")
         ref = float(sel.kinetic_pressure.sel(f=f_ref))
         b.errorbar(sel.f, sel.kinetic_pressure / ref, yerr=sel.kinetic_pressure_ci95 / ref,
-                   fmt="o-", capsize=3, color=colour(sel), label=f"D = {float(sel.D) * 1e3:g} mm")
+                   fmt="o-", capsize=3, color=colour(sel), label=label(sel))
     a.set_ylabel("<p_k> (Pa)")
     b.set_ylabel(f"<p_k> / <p_k>(f = {f_ref:g} Hz)")
     for ax, t in ((a, "a) small orifices"), (b, "b) large orifices, normalised")):
         ax.set_xlabel("rotation frequency f (Hz)")
         ax.set_title(t, fontsize=9)
-        ax.legend()
+        ax.legend(fontsize=8)
     fig.suptitle("Fig. 11: mean kinetic pressure in r < D/2, 0 < z < D/2 (95% CI)")
     return save(fig, path)
