@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from silostudy.reduce.flowrate import run_flow_rate
-from silostudy.reduce.intervals import (FlowingRule, blocking_interval, clopper_pearson,
+from silostudy.reduce.intervals import (FlowingRule, blocking_interval, bounds_exclude,
+                                        bounds_resolution, bounds_text, clopper_pearson,
                                         flowing_at, geometric_interval, paired_contrast,
                                         replicate_interval, stein_total)
 from silostudy.synthetic import fill_rate, synthetic_discharge
@@ -164,3 +165,13 @@ def test_interval_text_and_resolution_say_what_the_interval_shows():
     assert interval_text(float("nan"), 0.1, missing="n/a") == "n/a"
     assert resolution(0.013, 0.012) == "resolved" and resolution(-0.042, 0.06) == "not resolved"
     assert resolution(-0.05, 0.03) == "resolved" and resolution(0.1, float("nan")) == "no interval"
+
+
+def test_an_interval_not_even_about_its_value_is_read_by_its_bounds():
+    """A bootstrap's [low, high] need not be value +- h: resolved only when it excludes 0."""
+    assert bounds_resolution(0.02, 0.9) == "resolved"          # value 0.05: +-0.05 would touch 0
+    assert bounds_resolution(-0.01, 0.9) == "not resolved"
+    assert bounds_resolution(float("nan"), 0.9) == "no interval"
+    assert bounds_exclude(1.2, 1.5, x=1.0) and not bounds_exclude(0.8, 1.5, x=1.0)
+    assert bounds_text(0.069, -0.259, 0.833, n=3) == "+6.9% [-25.9, +83.3] (n = 3)"
+    assert bounds_text(0.002, 0.001, 0.004, percent=False, scale=1e3) == "+2.0 [+1.0, +4.0]"

@@ -27,8 +27,8 @@ import xarray as xr
 
 from .contrasts import contrast_of
 from ..regime import BEYOND
-from .intervals import (NAN_ESTIMATE, REPLICATES, Estimate, clopper_pearson, interval_text,
-                        replicate_interval)
+from .intervals import (NAN_ESTIMATE, REPLICATES, Estimate, bounds_exclude, bounds_text,
+                        clopper_pearson, interval_text, replicate_interval)
 
 REPRODUCED, CONTRADICTED, UNRESOLVED = "reproduced", "contradicted", "not resolved"
 
@@ -94,17 +94,7 @@ def _fmt(est: Estimate, pct: bool = True) -> str:
 
 def _fmt_bounds(est: Estimate, lo: float, hi: float, pct: bool = True, scale: float = 1.0) -> str:
     """'+6.9% [-25.9, +83.3] (n = 3)': the value with an interval not symmetric about it."""
-    if not np.isfinite(est.value):
-        return "n/a"
-    k, unit = (100.0, "%") if pct else (scale, "")
-    if not (np.isfinite(lo) and np.isfinite(hi)):
-        return f"{k * est.value:+.1f}{unit} (no interval)"
-    return f"{k * est.value:+.1f}{unit} [{k * lo:+.1f}, {k * hi:+.1f}] (n = {est.n})"
-
-
-def _excludes(lo: float, hi: float, x: float = 0.0) -> bool:
-    """The interval [lo, hi] lies wholly on one side of x."""
-    return bool(np.isfinite(lo) and np.isfinite(hi) and (lo > x or hi < x))
+    return bounds_text(est.value, lo, hi, n=est.n, percent=pct, scale=scale, missing="n/a")
 
 
 def _per_replicate(table: xr.Dataset, var: str, D: float, f: float) -> np.ndarray:
@@ -251,7 +241,7 @@ def _bootstrap_estimate(fits: xr.Dataset, name: str, reps: int) -> Estimate:
     if name not in fits:
         return NAN_ESTIMATE
     v = float(fits[name])
-    lo, hi = (float(x) for x in fits[f"{name}_interval"].values)
+    lo, hi = _bounds(fits, name)
     half = max(v - lo, hi - v) if np.isfinite(lo) and np.isfinite(hi) else math.nan
     return Estimate(v, half, reps, str(fits.attrs.get("interval_method", "none")))
 
@@ -270,8 +260,8 @@ def claim4(fits: xr.Dataset, reps: int) -> Finding:
         v = UNRESOLVED
     elif lo > C_CONSTANT or hi < -C_CONSTANT:
         v = CONTRADICTED
-    elif (lo >= -C_CONSTANT and hi <= C_CONSTANT and _excludes(*a1_bounds)
-          and _excludes(*a2_bounds)):
+    elif (lo >= -C_CONSTANT and hi <= C_CONSTANT and bounds_exclude(*a1_bounds)
+          and bounds_exclude(*a2_bounds)):
         v = REPRODUCED
     else:
         v = UNRESOLVED

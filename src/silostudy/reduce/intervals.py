@@ -104,7 +104,13 @@ class Estimate:
 
     def excludes(self, x: float = 0.0) -> bool:
         """True when the whole interval lies on one side of x (the difference from x resolves)."""
-        return bool(np.isfinite(self.half_width) and (self.low > x or self.high < x))
+        return bounds_exclude(self.low, self.high, x)
+
+
+def bounds_exclude(low: float, high: float, x: float = 0.0) -> bool:
+    """True when the interval [low, high] (finite) lies wholly on one side of x; for intervals
+    not symmetric about their value (Clopper-Pearson, a bootstrap's percentiles) too."""
+    return bool(np.isfinite(low) and np.isfinite(high) and (low > x or high < x))
 
 
 NAN_ESTIMATE = Estimate(math.nan, math.nan, 0, NONE)
@@ -114,12 +120,19 @@ def interval_text(value: float, half: float, n: int | None = None, percent: bool
                   missing: str = "-") -> str:
     """'+1.3% [+0.1, +2.5]' (with ' (n = 3)' when n is given); 'value (no interval)' without a
     finite half-width; `missing` without a value. The one format of the tables' intervals."""
+    return bounds_text(value, value - half, value + half, n, percent, missing=missing)
+
+
+def bounds_text(value: float, low: float, high: float, n: int | None = None, percent: bool = True,
+                scale: float = 1.0, missing: str = "-") -> str:
+    """interval_text's format for an interval [low, high] not symmetric about the value
+    (without `percent`, the numbers times `scale`)."""
     if not np.isfinite(value):
         return missing
-    k, unit = (100.0, "%") if percent else (1.0, "")
-    if not np.isfinite(half):
+    k, unit = (100.0, "%") if percent else (scale, "")
+    if not (np.isfinite(low) and np.isfinite(high)):
         return f"{k * value:+.1f}{unit} (no interval)"
-    text = f"{k * value:+.1f}{unit} [{k * (value - half):+.1f}, {k * (value + half):+.1f}]"
+    text = f"{k * value:+.1f}{unit} [{k * low:+.1f}, {k * high:+.1f}]"
     return text if n is None else f"{text} (n = {n})"
 
 
@@ -128,6 +141,13 @@ def resolution(value: float, half: float) -> str:
     if not (np.isfinite(value) and np.isfinite(half)):
         return "no interval"
     return "resolved" if abs(value) > half else "not resolved"
+
+
+def bounds_resolution(low: float, high: float) -> str:
+    """resolution() for an interval [low, high] not symmetric about its value."""
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return "no interval"
+    return "resolved" if bounds_exclude(low, high) else "not resolved"
 
 
 def t95(n: int) -> float:

@@ -14,6 +14,7 @@ import numpy as np
 import xarray as xr
 
 from .findings import CLOG_MAJORITY, PAPER_DMIN0
+from .intervals import bounds_resolution
 
 
 def _interval(value: float, low: float, high: float, scale: float = 1.0, digits: int = 3) -> str:
@@ -75,9 +76,7 @@ def fits_markdown(fits: xr.Dataset, d: float) -> list[str]:
                      f"{cell('Dmin', 1 / d)} | {r.fit_status.values} |")
     slope = float(fits.Dmin_slope)
     lo, hi = (float(x) for x in fits.Dmin_slope_interval.values)
-    # (a bootstrap's interval need not lie evenly about the value: it resolves when it excludes 0)
-    verdict = ("no interval" if not (np.isfinite(lo) and np.isfinite(hi))
-               else "resolved" if lo > 0 or hi < 0 else "not resolved")
+    verdict = bounds_resolution(lo, hi)   # (a bootstrap's interval is not even about the value)
     lo0, hi0 = (float(x) for x in fits.Dmin_at_f0_interval.values)
     lines += ["", f"Intervals: 95%, {fits.attrs.get('interval_method', '')}. Dmin(f) line over "
               f"the fitted f > 0: slope {_interval(slope, lo, hi, 1 / d)} d/Hz ({verdict}); "
