@@ -8,7 +8,7 @@ scatter the results. The law itself is silostudy.dem.contact.hertz_mindlin, the 
 the scalar paths inline.
 
 A vector loop pays for both sides of a branch. Tried and dropped twice (sessions 20 and 22;
-README, "Speed"): the spring rescale's square root (4 vector square roots a contact, this one
+benchmarks/HISTORY.md): the spring rescale's square root (4 vector square roots a contact, this one
 taken only where the tangent plane turned by more than 1e-4 in a step: no contact of the
 benchmark scenes) out of the loop: the series for every contact, the contacts that needed the
 root flagged or counted, and a scalar loop doing those again (bit-identical). Session 20's whole
