@@ -1,7 +1,8 @@
 """netCDF outputs written atomically, a streaming snapshot writer, and the checkpoint format.
 
 Every final output is written to `<name>.partial` next to its destination and renamed into place
-(os.replace is atomic on POSIX), so a killed run never leaves a truncated file under the final name.
+(os.replace is atomic on POSIX; `atomic_path`), so a killed run never leaves a truncated file under
+the final name, and a write that fails removes its partial.
 Checkpoints are .npz archives with a SHA-256 of their content and the hash of the configuration
 that produced them; a corrupt or foreign checkpoint is refused with a clear error.
 """
@@ -12,6 +13,8 @@ import io as _io
 import json
 import os
 import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import netCDF4
@@ -22,23 +25,33 @@ from . import __version__
 from .validate import ConfigError
 
 
-def partial_path(path: Path) -> Path:
-    return path.with_name(path.name + ".partial")
+def partial_path(path: Path, suffix: str = "") -> Path:
+    """`<name>.partial` next to `path` (`suffix` after it, for writers that pick their format
+    by the extension: matplotlib, Pillow)."""
+    return path.with_name(path.name + ".partial" + suffix)
 
 
-def write_text(text: str, path: str | Path) -> Path:
-    """Write a text output (markdown, HTML) atomically, UTF-8, creating its folder; a write
-    that fails leaves the file as it was and no partial."""
+@contextmanager
+def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
+    """The partial path to write `path` through, its folder made: renamed to `path` when the
+    block ends, removed when it raises (the old file, if any, then stays as it was). Every
+    final output goes through it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = partial_path(path)
+    tmp = partial_path(path, suffix)
     try:
-        tmp.write_text(text, encoding="utf-8")
+        yield tmp
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     os.replace(tmp, path)
-    return path
+
+
+def write_text(text: str, path: str | Path) -> Path:
+    """Write a text output (markdown, HTML, YAML) atomically, UTF-8 (atomic_path)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return Path(path)
 
 
 def write_netcdf(ds: xr.Dataset, path: str | Path, provenance: dict | None = None) -> Path:
@@ -46,9 +59,6 @@ def write_netcdf(ds: xr.Dataset, path: str | Path, provenance: dict | None = Non
     of silostudy, the `provenance` attributes given (silostudy.provenance.provenance) and the CF
     conventions (silostudy.provenance.with_cf)."""
     from .provenance import git_state, with_cf
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = partial_path(path)
     encoding = {k: {"zlib": True, "complevel": 1} for k, v in ds.data_vars.items()
                 if v.dtype.kind == "f"}
     ds.attrs.setdefault("silostudy_version", __version__)
@@ -57,9 +67,9 @@ def write_netcdf(ds: xr.Dataset, path: str | Path, provenance: dict | None = Non
     ds.attrs.setdefault("git_dirty", dirty)
     ds.attrs.update(provenance or {})
     with_cf(ds)
-    ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-    os.replace(tmp, path)
-    return path
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+    return Path(path)
 
 
 def benchmark_seconds(path: str | Path, column: str = "s") -> float:
@@ -183,9 +193,8 @@ class SnapshotWriter:
     def checkpoint(self) -> None:
         """Copy the file as it is now next to the checkpoint (atomically); call before saving one."""
         self.ds.close()
-        tmp = partial_path(self.saved)
-        shutil.copyfile(self.tmp, tmp)
-        os.replace(tmp, self.saved)
+        with atomic_path(self.saved) as tmp:
+            shutil.copyfile(self.tmp, tmp)
         self.ds = netCDF4.Dataset(self.tmp, "a")
 
     def set_attrs(self, attrs: dict) -> None:
@@ -211,19 +220,15 @@ def _attr(v):
 
 def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray], meta: dict) -> None:
     """Write a checkpoint atomically: arrays plus JSON metadata plus a SHA-256 of both."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     buf = _io.BytesIO()
     meta_bytes = json.dumps(meta, sort_keys=True, default=str).encode()
     np.savez(buf, __meta__=np.frombuffer(meta_bytes, dtype=np.uint8), **arrays)
     payload = buf.getvalue()
     digest = hashlib.sha256(payload).hexdigest().encode()
-    tmp = partial_path(path)
-    with open(tmp, "wb") as f:
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
         f.write(digest + b"\n" + payload)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def load_checkpoint(path: str | Path, expected_config: str | None = None):

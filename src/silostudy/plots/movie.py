@@ -17,7 +17,7 @@ import xarray as xr
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.collections import EllipseCollection
 
-from ..io import write_text
+from ..io import atomic_path, write_text
 from ..silo.geometry import walls_of
 from ..validate import ConfigError
 from . import style  # noqa: F401  (backend and look)
@@ -84,14 +84,13 @@ def render_movie(snapshots: str | Path, out: str | Path, max_fps: float = 20.0,
                        f"t = {times[k]:.2f} s{speed_note}")
         return discs, title
 
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".partial.gif")
     anim = FuncAnimation(fig, draw, frames=len(times), blit=False)
-    anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
-    plt.close(fig)
-    tmp.replace(out)
-    return out
+    try:
+        with atomic_path(out, suffix=".gif") as tmp:      # (Pillow picks the format by it)
+            anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
+    finally:
+        plt.close(fig)
+    return Path(out)
 
 
 def movie_page(gif: str | Path, out: str | Path, title: str = "") -> Path:

@@ -8,6 +8,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..io import atomic_path  # noqa: E402
+
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 10,
                      "axes.grid": True, "grid.alpha": 0.3, "legend.fontsize": 8,
                      "legend.frameon": False, "figure.constrained_layout.use": True})
@@ -15,15 +17,12 @@ plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 10,
 
 def save(fig, path: str | Path) -> list[Path]:
     """Save as PNG and PDF next to each other (path without or with either suffix)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    stem = p.with_suffix("")
+    stem = Path(path).with_suffix("")
     out = []
     for ext in (".png", ".pdf"):
         target = stem.with_suffix(ext)
-        tmp = target.with_name(target.name + ".partial" + ext)
-        fig.savefig(tmp, bbox_inches="tight")
-        tmp.replace(target)
+        with atomic_path(target, suffix=ext) as tmp:     # (matplotlib picks the format by it)
+            fig.savefig(tmp, bbox_inches="tight")
         out.append(target)
     plt.close(fig)
     return out
