@@ -40,6 +40,7 @@ def test_export_vtk_round_trip(filled, tmp_path):  # noqa: F811
     walls = meshio.read(tmp_path / "vtk" / "walls.vtu")
     rho = np.hypot(walls.points[:, 0], walls.points[:, 1])
     assert np.isclose(rho.max(), s.silo_radius) and np.isclose(rho.min(), 0.01)
+    assert not list((tmp_path / "vtk").glob("*.partial*"))     # (each file written atomically)
 
 
 def test_export_of_a_missing_file_is_a_clear_error(tmp_path):

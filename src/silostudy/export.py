@@ -15,6 +15,7 @@ import meshio
 import numpy as np
 import xarray as xr
 
+from .io import atomic_path
 from .silo.geometry import walls_of
 from .validate import ConfigError
 
@@ -48,14 +49,17 @@ def export_vtk(snapshots: str | Path, out: str | Path) -> list[Path]:
         mesh = meshio.Mesh(pos[keep], [("vertex", np.arange(len(ids)).reshape(-1, 1))],
                            point_data=data)
         target = out / f"frame_{k:05d}.vtu"
-        meshio.write(target, mesh)
+        with atomic_path(target, suffix=".vtu") as tmp:     # (meshio picks the format by it)
+            meshio.write(tmp, mesh)
         frames.append(target)
     if "silo_radius" in ds.attrs or "walls" in ds.attrs:
-        meshio.write(out / "walls.vtu", walls_surface(ds.attrs))
+        with atomic_path(out / "walls.vtu", suffix=".vtu") as tmp:
+            meshio.write(tmp, walls_surface(ds.attrs))
     root = ET.Element("VTKFile", type="Collection", version="0.1")
     coll = ET.SubElement(root, "Collection")
     for t, frame in zip(ds.time.values, frames):
         ET.SubElement(coll, "DataSet", timestep=f"{float(t):.9g}", part="0", file=frame.name)
-    ET.ElementTree(root).write(out / "snapshots.pvd", xml_declaration=True)
+    with atomic_path(out / "snapshots.pvd") as tmp:
+        ET.ElementTree(root).write(tmp, xml_declaration=True)
     ds.close()
     return frames
