@@ -1,4 +1,7 @@
-"""Rule figures_cg: coarse-graining tables -> Figs. 6-11 (PNG and PDF)."""
+"""Rule figures_cg: coarse-graining tables -> Figs. 6-11 (PNG and PDF).
+
+Figs. 6-9 take every fill (replicate, attribute `seed`) of every f at the map orifice, Fig. 10
+every fill at its orifices: the figures draw each f as the mean over its fills."""
 import sys
 
 import xarray as xr
@@ -29,4 +32,7 @@ pick = [nearest(d) for d in opts.get("pressure_diameters", [diameters[0], diamet
 figs.fig10_kinetic_pressure_maps(
     {d: [m for m in means if m.attrs["orifice_diameter"] == d] for d in sorted(set(pick))},
     out.fig10_kinetic_pressure_maps)
-figs.fig11_kinetic_pressure_vs_f(table, out.fig11_kinetic_pressure_vs_f)
+# the grain diameter (the runs' grain_radius) sorts Fig. 11's orifices into small and large
+radii = {float(m.attrs["grain_radius"]) for m in means if "grain_radius" in m.attrs}
+figs.fig11_kinetic_pressure_vs_f(table, out.fig11_kinetic_pressure_vs_f,
+                                 grain_diameter=2.0 * min(radii) if radii else None)
