@@ -1,7 +1,7 @@
 """Coverage of the Eq. (1) fit intervals (silostudy.reduce.fits), on synthetic studies with a known
-answer: >= 1000 ensembles each of 3, 4, 6 and 10 fills.
+answer: >= 1000 ensembles each of 3, 4, 6, 8 and 10 fills.
 
-    python benchmarks/fit_coverage.py [--ensembles 1000] [--draws 400] [--fills 3 4 6 10]
+    python benchmarks/fit_coverage.py [--ensembles 3000] [--draws 400] [--fills 3 4 6 8 10]
                                       [--design reproduce dense dense-cv3] [--procedures ...]
                                       [--out FILE.json]
 
@@ -36,7 +36,17 @@ interval method, all on the same draws of each study:
 - BCa: bias-corrected and accelerated percentiles (acceleration from the leave-one-fill-out
   jackknife; Efron and Tibshirani 1993, ch. 14);
 - jackknife-t: value +- t(0.975, n - 1) times the jackknife standard error;
-- bootstrap-t SE: value +- sqrt(n / (n - 1)) t(0.975, n - 1) sd(refits).
+- bootstrap-t SE: value +- sqrt(n / (n - 1)) t(0.975, n - 1) sd(refits);
+- symmetric t-scaled: the t-scaled percentiles' larger distance on both sides;
+- basic t-scaled: the t-scaled distances swapped (the "basic" or reverse-percentile interval);
+- BC t-scaled: bias-corrected percentiles (z0 from the share of refits below the value, no
+  acceleration), their distances t-scaled.
+
+A studentized bootstrap (each draw's t = (refit - value) / its fit-covariance standard error,
+the draw's own noise model re-fitted) was tried by hand on the 4-size grid with 6 fills: its
+Dmin intervals were wider and covered less (79-85%): with 4 sizes and 3 parameters the
+covariance's standard error is too noisy a pivot. Re-fitting the noise model in every draw
+changed no coverage by more than the sweep's scatter.
 
 The sweep writes a JSON file (benchmarks/fit_coverage.json is the committed run) and prints a
 table: coverage per procedure and quantity (for the per-f quantities the lowest and highest over
@@ -152,6 +162,23 @@ def intervals(method: str, value, boot, jack, n: int):
             z = stats.norm.ppf(0.975)        # as intervals.t_scaled_percentile_interval
             lo = value - k / z * np.maximum(value - lo, 0.0)
             hi = value + k / z * np.maximum(hi - value, 0.0)
+        elif method == "basic t-scaled":
+            lo, hi = np.nanpercentile(boot, [2.5, 97.5], axis=1)
+            z = stats.norm.ppf(0.975)
+            lo, hi = (value - k / z * np.maximum(hi - value, 0.0),
+                      value + k / z * np.maximum(value - lo, 0.0))
+        elif method == "BC t-scaled":
+            finite = np.isfinite(boot)
+            below = np.sum((boot < value[:, None]) & finite, axis=1) / finite.sum(axis=1)
+            z0 = stats.norm.ppf(np.clip(below, 1e-6, 1 - 1e-6))
+            z = stats.norm.ppf(0.975)
+            lo, hi = (row_quantile(boot, stats.norm.cdf(2 * z0 + zz)) for zz in (-z, z))
+            lo = value - k / z * np.maximum(value - lo, 0.0)
+            hi = value + k / z * np.maximum(hi - value, 0.0)
+        elif method == "symmetric t-scaled":
+            lo, hi = np.nanpercentile(boot, [2.5, 97.5], axis=1)
+            half = k / stats.norm.ppf(0.975) * np.maximum(np.maximum(value - lo, hi - value), 0.0)
+            lo, hi = value - half, value + half
         elif method == "bootstrap-t SE":
             half = k * np.nanstd(boot, axis=1, ddof=1)
             lo, hi = value - half, value + half
@@ -189,6 +216,9 @@ PROCEDURES = {
     "noise model, BCa": ("noise model", "BCa"),
     "noise model, jackknife-t": ("noise model", "jackknife-t"),
     "noise model, bootstrap-t SE": ("noise model", "bootstrap-t SE"),
+    "noise model, symmetric t-scaled": ("noise model", "symmetric t-scaled"),
+    "noise model, basic t-scaled": ("noise model", "basic t-scaled"),
+    "noise model, BC t-scaled": ("noise model", "BC t-scaled"),
     "prior dof 4, t-scaled": ("noise model, prior dof 4", "t-scaled percentile"),
 }
 #: what main() runs unless told (the moderated weights cost a third pass: run them on request)
@@ -276,25 +306,40 @@ def table(results: list[dict], procedures=tuple(PROCEDURES)) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--ensembles", type=int, default=1000)
+    ap.add_argument("--ensembles", type=int, default=3000)
     ap.add_argument("--draws", type=int, default=400)
-    ap.add_argument("--fills", type=int, nargs="+", default=[3, 4, 6, 10])
+    ap.add_argument("--fills", type=int, nargs="+", default=[3, 4, 6, 8, 10])
     ap.add_argument("--design", nargs="+", default=list(DESIGNS))
     ap.add_argument("--procedures", nargs="+", default=list(DEFAULT_PROCEDURES))
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
-    results = []
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip()
+    # a stopped sweep resumes: the (design, fills) already in --out are kept, not rerun
+    done = json.loads(args.out.read_text()) if args.out and args.out.exists() else {}
+    results = [r for r in done.get("results", [])
+               if r["ensembles"] == args.ensembles and r["draws"] == args.draws
+               and set(args.procedures) <= set(r["coverage"])]
+    started = done.get("started", time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     for design in args.design:
         for fills in args.fills:
+            if any(r["design"] == design and r["fills"] == fills for r in results):
+                continue
             r = sweep(design, fills, args.ensembles, args.draws, procedures=tuple(args.procedures))
             print(f"{design}, {fills} fills: {r['seconds_per_ensemble']} s an ensemble", flush=True)
             results.append(r)
+            if args.out:      # after every (design, fills), atomically
+                tmp = args.out.with_suffix(".tmp")
+                tmp.write_text(json.dumps({
+                    "commit": commit, "machine": platform.processor() or platform.machine(),
+                    "started": started,
+                    "finished": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                    "command": "python benchmarks/fit_coverage.py " + " ".join(
+                        f"--{k} {' '.join(map(str, v)) if isinstance(v, list) else v}"
+                        for k, v in vars(args).items() if k not in ("out", "procedures")),
+                    "results": results}, indent=1) + "\n")
+                tmp.replace(args.out)
     print(table(results, tuple(args.procedures)))
-    if args.out:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                                text=True).stdout.strip()
-        args.out.write_text(json.dumps({"commit": commit, "machine": platform.processor() or
-                                        platform.machine(), "results": results}, indent=1) + "\n")
 
 
 if __name__ == "__main__":
