@@ -35,10 +35,10 @@ def one(config: str, fill: str, steps: int, grains: int | None, diameter: float,
 
     from silostudy.silo.config import load_study
     from silostudy.silo.geometry import silo_walls
-    from silostudy.silo.protocol import _set_threads, discharge_engine, silo_engine
+    from silostudy.silo.protocol import discharge_engine, set_threads, silo_engine
 
     study = load_study(config)
-    _set_threads(study)
+    set_threads(study)
     filled = xr.load_dataset(fill)
     walls = silo_walls(study.silo_radius, diameter, 2 * math.pi * frequency, study.rim_sides)
     if grains is None:

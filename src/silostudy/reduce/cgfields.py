@@ -331,5 +331,8 @@ def kinetic_pressure_table(rows: list[xr.Dataset]) -> xr.Dataset:
                           {"units": "1"})
     ds.attrs["convention"] = ("p_k = -Tr(sigma_k) >= 0, averaged over r < D/2, 0 < z < D/2 and "
                               "over flowing frames")
+    radii = {float(r.attrs["grain_radius"]) for r in rows if "grain_radius" in r.attrs}
+    if len(radii) == 1:       # Fig. 11 sorts the orifices into small and large by D / d
+        ds.attrs["grain_diameter"] = 2.0 * radii.pop()
     ds.attrs.update(worst_regime([r.attrs for r in rows]))
     return ds

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .summary import _interval, _text
+from .summary import cell_text, significant_text
 
 #: the claims a study at the paper's size is built for (the large-orifice ones)
 LARGE_ORIFICE_CLAIMS = (3, 6, 7, 8)
@@ -51,10 +51,10 @@ def side_by_side_markdown(table: xr.Dataset) -> str:
         cells = []
         for j in range(len(names)):
             r = row.isel(study=j)
-            value = _interval(float(r.value), float(r.ci95_low), float(r.ci95_high))
+            value = significant_text(float(r.value), float(r.ci95_low), float(r.ci95_high))
             flag = ", beyond the accuracy limit" if int(r.beyond_accuracy) else ""
-            cells.append(f"{_text(r.statistic.values)} = {value} ({int(r.n_fills)} fills{flag}): "
+            cells.append(f"{cell_text(r.statistic.values)} = {value} ({int(r.n_fills)} fills{flag}): "
                          f"**{r.verdict.values}**")
-        lines.append(f"| {int(row.claim)}. {_text(row.claim_text.values)} | "
+        lines.append(f"| {int(row.claim)}. {cell_text(row.claim_text.values)} | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

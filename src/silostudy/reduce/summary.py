@@ -14,11 +14,14 @@ import numpy as np
 import xarray as xr
 
 from .findings import CLOG_MAJORITY, PAPER_DMIN0
+from .fits import BOOTSTRAP
 from .intervals import bounds_resolution
 
 
-def _interval(value: float, low: float, high: float, scale: float = 1.0, digits: int = 3) -> str:
-    """'v [lo, hi]' (scaled; '-' without a value, 'v (no interval)' without bounds)."""
+def significant_text(value: float, low: float, high: float, scale: float = 1.0,
+                     digits: int = 3) -> str:
+    """'v [lo, hi]' to `digits` significant figures, scaled ('-' without a value,
+    'v (no interval)' without bounds)."""
     if not np.isfinite(value):
         return "-"
     v = f"{scale * value:.{digits}g}"
@@ -27,7 +30,7 @@ def _interval(value: float, low: float, high: float, scale: float = 1.0, digits:
     return f"{v} [{scale * low:.{digits}g}, {scale * high:.{digits}g}]"
 
 
-def _text(value) -> str:
+def cell_text(value) -> str:
     """A table cell's text, its pipes escaped (<P_z>'s |P_z| would split the cell)."""
     return str(value).replace("|", "\\|")
 
@@ -70,7 +73,7 @@ def fits_markdown(fits: xr.Dataset, d: float) -> list[str]:
 
         def cell(name, scale=1.0):
             lo, hi = (float(x) for x in r[f"{name}_interval"].values)
-            return _interval(float(r[name]), lo, hi, scale)
+            return significant_text(float(r[name]), lo, hi, scale)
 
         lines.append(f"| {f:g} | {cell('C')} | {cell('alpha1')} | {cell('alpha2', 1e3)} | "
                      f"{cell('Dmin', 1 / d)} | {r.fit_status.values} |")
@@ -78,10 +81,17 @@ def fits_markdown(fits: xr.Dataset, d: float) -> list[str]:
     lo, hi = (float(x) for x in fits.Dmin_slope_interval.values)
     verdict = bounds_resolution(lo, hi)   # (a bootstrap's interval is not even about the value)
     lo0, hi0 = (float(x) for x in fits.Dmin_at_f0_interval.values)
-    lines += ["", f"Intervals: 95%, {fits.attrs.get('interval_method', '')}. Dmin(f) line over "
-              f"the fitted f > 0: slope {_interval(slope, lo, hi, 1 / d)} d/Hz ({verdict}); "
-              f"Dmin(0) = {_interval(float(fits.Dmin_at_f0), lo0, hi0, 1 / d)} d (the paper: "
-              f"{PAPER_DMIN0} d)."]
+    per_f = fits.attrs.get("interval_min_fills_per_f")
+    fills = fits.attrs.get("bootstrap_fills")
+    method = fits.attrs.get("interval_method", "")
+    need = (f" The per-f intervals need {per_f} fills ({fills} here), the line's "
+            f"{fits.attrs.get('interval_min_fills_line')}: fewer under-cover "
+            f"(benchmarks/fit_coverage.json)." if method == BOOTSTRAP and per_f
+            and fills is not None and int(fills) < int(per_f) else "")
+    d0 = significant_text(float(fits.Dmin_at_f0), lo0, hi0, 1 / d)
+    lines += ["", f"Intervals: 95%, {method}.{need} Dmin(f) line over the fitted f > 0: slope "
+              f"{significant_text(slope, lo, hi, 1 / d)} d/Hz ({verdict}); Dmin(0) = {d0} d "
+              f"(the paper: {PAPER_DMIN0} d)."]
     return lines
 
 
@@ -91,9 +101,9 @@ def findings_markdown(findings: xr.Dataset) -> list[str]:
     for k in range(findings.sizes["claim"]):
         r = findings.isel(claim=k)
         flag = " (rests on a run beyond the accuracy limit)" if int(r.beyond_accuracy) else ""
-        value = _interval(float(r.value), float(r.ci95_low), float(r.ci95_high))
-        lines.append(f"| {int(r.claim)}. {_text(r.claim_text.values)} | "
-                     f"{_text(r.statistic.values)} | {value} ({_text(r.interval_method.values)}) "
+        value = significant_text(float(r.value), float(r.ci95_low), float(r.ci95_high))
+        lines.append(f"| {int(r.claim)}. {cell_text(r.claim_text.values)} | "
+                     f"{cell_text(r.statistic.values)} | {value} ({cell_text(r.interval_method.values)}) "
                      f"| {int(r.n_fills)} | {r.verdict.values}{flag} |")
     return lines
 

@@ -65,7 +65,9 @@ class Checkpointer:
         self.path.unlink(missing_ok=True)
 
 
-def _set_threads(study: Study) -> None:
+def set_threads(study: Study) -> None:
+    """Numba's thread count for a run: the study's `threads`, at most what Numba was started
+    with (NUMBA_NUM_THREADS)."""
     import numba
     numba.set_num_threads(min(study.threads, numba.config.NUMBA_NUM_THREADS))
 
@@ -127,7 +129,7 @@ def fill(study: Study, seed: int, out: str | Path, checkpoint_every: float | Non
     (default 1e-3 m g d) after at least `fill.min_time`. Not settled by `fill.max_time` is an error.
     """
     out = Path(out)
-    _set_threads(study)
+    set_threads(study)
     rng_pos = lattice_in_cylinder(study.count, study.radius, study.silo_radius, study.silo_height,
                                   seed, gap=RAIN_GAP if study.fill_protocol == "rain" else 0.03)
     rng = np.random.default_rng(seed + 7919)
@@ -227,7 +229,7 @@ def discharge(study: Study, fill_path: str | Path, diameter: float, frequency: f
         raise ConfigError(f"--frequency {frequency}: allowed: >= 0 Hz")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    _set_threads(study)
+    set_threads(study)
     filled = _load_fill(study, Path(fill_path))
     if study.stand_in:
         return _stand_in(study, filled, diameter, frequency, out)
