@@ -275,7 +275,7 @@ def sweep(design: str, fills: int, ensembles: int, draws: int, seed: int = 0,
         rel = {p: {k: float(np.nanmedian(np.array(width[p][k]) / np.array(width["before"][k])))
                    for k in width[p]} for p in procedures} if "before" in procedures else {}
     return {"design": design, "sizes_over_d": DESIGNS[design][0], "frequencies": list(freqs),
-            "fills": fills, "ensembles": ensembles, "draws": draws,
+            "fills": fills, "ensembles": ensembles, "draws": draws, "seed": seed,
             "seconds_per_ensemble": {w: round(x / ensembles, 4) for w, x in seconds.items()},
             "coverage": {p: {k: float(np.mean(v)) for k, v in hits[p].items()}
                          for p in procedures},
@@ -304,6 +304,63 @@ def table(results: list[dict], procedures=tuple(PROCEDURES)) -> str:
     return "\n".join([head, "|" + "---|" * (len(procedures) + 4)] + rows)
 
 
+#: over-covers (98-100% in the sweeps): alpha1 = exp(Dmin / alpha2) has a heavy upper tail,
+#: which the percentiles stretch; conservative, so shown apart
+CONSERVATIVE = ("alpha1_slope",)
+
+
+def pooled(result: dict, design: str, fills: int, key: str, procedure: str = "after"):
+    """(coverage, studies) of `key` over every run of (design, fills) in a result file, the
+    sweep's and the independent checks' ("precise"), weighted by their studies."""
+    runs = [r for r in result["results"] + result.get("precise", {}).get("results", [])
+            if r["design"] == design and r["fills"] == fills and key in r["coverage"].get(
+                procedure, {})]
+    n = sum(r["ensembles"] for r in runs)
+    return sum(r["coverage"][procedure][key] * r["ensembles"] for r in runs) / n, n
+
+
+def summary_markdown(result: dict) -> str:
+    """The docs' table of a result file: per number of fills, the range of coverage (%) over
+    the grids and quantities of the earlier method ("before") and of the code's ("after"),
+    the latter apart for the line and trends (SCALARS), the per-f parameters (PER_F) and
+    claim 4's alpha1 slope (CONSERVATIVE), and which intervals the code gives."""
+    from silostudy.reduce.intervals import MIN_BOOTSTRAP_FILLS, MIN_PER_F_FILLS
+
+    def span(rows, procedure, keep):
+        c = [100 * v for r in rows for k, v in r["coverage"][procedure].items()
+             if keep(k.split("@")[0])]
+        return f"{min(c):.1f}-{max(c):.1f}" if c else "-"
+
+    lines = ["| fills | earlier: bare percentiles, each cell's own weights | now: the Dmin line, "
+             "Dmin(0), C ratio, alpha2 slope | now: C, alpha1, alpha2, Dmin per f | now: claim "
+             "4's alpha1 slope | intervals given |", "|---|---|---|---|---|---|"]
+    for n in sorted({r["fills"] for r in result["results"]}):
+        rows = [r for r in result["results"] if r["fills"] == n]
+        given = ("all" if n >= MIN_PER_F_FILLS else "the line and trends"
+                 if n >= MIN_BOOTSTRAP_FILLS else "none")
+        lines.append(f"| {n} | {span(rows, 'before', lambda k: True)} | "
+                     f"{span(rows, 'after', lambda k: k in SCALARS and k not in CONSERVATIVE)} | "
+                     f"{span(rows, 'after', lambda k: k in PER_F)} | "
+                     f"{span(rows, 'after', lambda k: k in CONSERVATIVE)} | {given} |")
+    checks = []
+    for r in result.get("precise", {}).get("results", []):
+        lowest = min((k for k in r["coverage"]["after"] if not k.startswith(CONSERVATIVE)),
+                     key=lambda k: r["coverage"]["after"][k])
+        c, n = pooled(result, r["design"], r["fills"], lowest)
+        checks.append(f"{lowest} on {r['design']} with {r['fills']} fills {100 * c:.1f}% "
+                      f"(+-{196 * math.sqrt(c * (1 - c) / n):.1f}, {n} studies)")
+    if checks:
+        lines += ["", "The lowest coverage of each case nearest 92%, pooled with independent "
+                  "studies (seed 1, 10000 more): " + "; ".join(checks) + "."]
+    grids = sorted({r["design"] for r in result["results"]})
+    ens = sorted({r["ensembles"] for r in result["results"]})
+    lines += ["", f"Grids {', '.join(grids)}; {'/'.join(map(str, ens))} synthetic studies per "
+              f"grid and number of fills, {result['results'][0]['draws']} draws; "
+              f"{result.get('started', '')} to {result.get('finished', '')}, commit "
+              f"{result['commit']}, `{result.get('command', 'python benchmarks/fit_coverage.py')}`."]
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ensembles", type=int, default=3000)
@@ -311,21 +368,29 @@ def main() -> None:
     ap.add_argument("--fills", type=int, nargs="+", default=[3, 4, 6, 8, 10])
     ap.add_argument("--design", nargs="+", default=list(DESIGNS))
     ap.add_argument("--procedures", nargs="+", default=list(DEFAULT_PROCEDURES))
+    ap.add_argument("--seed", type=int, default=0,
+                    help="the synthetic studies' seed (another seed: independent studies)")
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--summary-of", type=Path, metavar="JSON",
+                    help="print the docs' summary table of a result file and stop")
     args = ap.parse_args()
+    if args.summary_of:
+        print(summary_markdown(json.loads(args.summary_of.read_text())))
+        return
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
     # a stopped sweep resumes: the (design, fills) already in --out are kept, not rerun
     done = json.loads(args.out.read_text()) if args.out and args.out.exists() else {}
     results = [r for r in done.get("results", [])
                if r["ensembles"] == args.ensembles and r["draws"] == args.draws
-               and set(args.procedures) <= set(r["coverage"])]
+               and r.get("seed", 0) == args.seed and set(args.procedures) <= set(r["coverage"])]
     started = done.get("started", time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     for design in args.design:
         for fills in args.fills:
             if any(r["design"] == design and r["fills"] == fills for r in results):
                 continue
-            r = sweep(design, fills, args.ensembles, args.draws, procedures=tuple(args.procedures))
+            r = sweep(design, fills, args.ensembles, args.draws, seed=args.seed,
+                      procedures=tuple(args.procedures))
             print(f"{design}, {fills} fills: {r['seconds_per_ensemble']} s an ensemble", flush=True)
             results.append(r)
             if args.out:      # after every (design, fills), atomically

@@ -59,7 +59,7 @@ def test_a_dmin_that_falls_with_f_reproduces_claim_5():
     are 100 times lighter than the default's (2.7e-6 kg): with 2.7e-4 kg a 2 s run at 2.07 d
     counts ~150 grains, ~8% of counting noise a run, against Eq. (1)'s 20% below D^2.5 there at
     1 Hz, which leaves Dmin(1 Hz) and so the slope unresolved once the intervals have their
-    small-sample t scaling (issue 42; with 10 fills too: -0.64 d/Hz [-1.65, +0.05])."""
+    small-sample t scaling (with 10 fills too: -0.64 d/Hz [-1.65, +0.05])."""
     v, table = verdicts(study(6, small_rise=0.0, grain_mass=2.7e-6))
     assert v[5] == REPRODUCED, str(table.detail.values[4])
     assert "contains the paper's 1.52 d" in str(table.detail.values[4])

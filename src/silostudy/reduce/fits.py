@@ -13,21 +13,23 @@ Intervals. With at least 2 replicates (fills), whole replicates are resampled wi
 everything refitted; the 95% interval is the draws' 2.5-97.5% percentile range with its
 distances from the value scaled by sqrt(n / (n - 1)) t(0.975, n - 1) / 1.96 for n fills
 (intervals.t_scaled_percentile_interval; method `bootstrap over replicates, t-scaled
-percentiles`): the bare percentiles are too narrow with few fills. Below 6 fills there is no
-interval (intervals.MIN_BOOTSTRAP_FILLS: 3-5 fills covered 84-88% at worst). The point fits and
-every draw are weighted by a noise model shared by all cells (noise_model_sigma: the
-between-fill sd a power law of Q): weights 1 / sigma from each cell's own few fills made the
-bootstrap too narrow again (a cell whose fills happen to agree gets a large weight and a small
-spread in the draws alike). Coverage on synthetic studies with a known answer
-(benchmarks/fit_coverage.py, its result file benchmarks/fit_coverage.json,
-tests/test_fits_coverage.py): from 6 fills 90-98% (the per-f Dmin 90-93%, claim 4's alpha1
-slope up to 99%), where the bare percentiles with the cells' weights covered 76-93%; the
-intervals are 1.2-2.5 times as wide with 6-10 fills (the median width ratios of the result
-file). The intervals carry the fit's nonlinearity and the clogs (a draw in which a size has no flowing run loses that size). With
-one replicate the fits are weighted by the within-run intervals and the draws are
-Q + N(0, sigma) (method `parametric bootstrap, within-run`, its percentiles). A fit with fewer
-than 4 finite Q, or whose dilatancy term vanishes, is reported as `underdetermined` or `failed`
-with NaN parameters: no fake curve.
+percentiles`): the bare percentiles are too narrow with few fills. The Dmin line, Dmin(0) and
+claim 4's trends get such an interval from 6 fills (intervals.MIN_BOOTSTRAP_FILLS: 3-5 fills
+covered 82-88% at worst), C, alpha1, alpha2 and Dmin at each f from 8 (MIN_PER_F_FILLS: with 6
+the per-f Dmin at the lowest f covered 91.5-91.8%). The point fits and every draw are weighted
+by a noise model shared by all cells (noise_model_sigma: the between-fill sd a power law of Q):
+weights 1 / sigma from each cell's own few fills made the bootstrap too narrow again (a cell
+whose fills happen to agree gets a large weight and a small spread in the draws alike).
+Coverage on synthetic studies with a known answer (benchmarks/fit_coverage.py, its result file
+benchmarks/fit_coverage.json, tests/test_fits_coverage.py; 3000 studies a case): 92-97% for
+every interval given, up to the estimates' Monte Carlo error of +-1 point (claim 4's alpha1
+slope up to 99%, conservative), where the bare percentiles with the cells' weights covered
+76-92%; the intervals are 1.2-2.4 times as wide with 6-10 fills (the median width ratios of
+the result file). The intervals carry the fit's nonlinearity and the clogs (a draw in which a
+size has no flowing run loses that size). With one replicate the fits are weighted by the
+within-run intervals and the draws are Q + N(0, sigma) (method `parametric bootstrap,
+within-run`, its percentiles). A fit with fewer than 4 finite Q, or whose dilatancy term
+vanishes, is reported as `underdetermined` or `failed` with NaN parameters: no fake curve.
 """
 from __future__ import annotations
 
@@ -37,7 +39,8 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from .intervals import bootstrap_indices, percentile_interval, t_scaled_percentile_interval
+from .intervals import (MIN_BOOTSTRAP_FILLS, MIN_PER_F_FILLS, bootstrap_indices,
+                        percentile_interval, t_scaled_percentile_interval)
 
 PARAMS = ("C", "alpha1", "alpha2")
 BOOTSTRAP = "bootstrap over replicates, t-scaled percentiles"
@@ -496,9 +499,9 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
                             "bound": ("bound", ["low", "high"])})
     units = {"C": "kg s-1 m-5/2", "alpha1": "1", "alpha2": "m"}
 
-    def interval(samples, centre):
+    def interval(samples, centre, min_fills=MIN_BOOTSTRAP_FILLS):
         if method == BOOTSTRAP:
-            return list(t_scaled_percentile_interval(samples, centre, fills))
+            return list(t_scaled_percentile_interval(samples, centre, fills, min_fills))
         lo, hi, _ = percentile_interval(samples, centre)
         return [lo, hi]
 
@@ -507,7 +510,7 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
         ds[f"{name}_stderr"] = ("f", np.array([r["stderr"][k] for r in fits]),
                                 {"units": units[name], "long_name": "from the fit covariance"})
         ds[f"{name}_interval"] = (("f", "bound"), np.array(
-            [interval(boot[name][:, j], params[j, k]) for j in range(nf)]),
+            [interval(boot[name][:, j], params[j, k], MIN_PER_F_FILLS) for j in range(nf)]),
             {"units": units[name], "long_name": f"95% interval ({method})"})
     ds["covariance"] = (("f", "param", "param2"), np.array([r["cov"] for r in fits]),
                         {"units": "1", "long_name": "covariance of (C, alpha1, alpha2) from the "
@@ -516,7 +519,7 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
     ds["Dmin"] = ("f", dmin, {"units": "m", "long_name": "alpha2 ln alpha1"})
     ds["Dmin_stderr"] = ("f", dmin_err, {"units": "m", "long_name": "from the fit covariance"})
     ds["Dmin_interval"] = (("f", "bound"), np.array(
-        [interval(boot["Dmin"][:, j], dmin[j]) for j in range(nf)]),
+        [interval(boot["Dmin"][:, j], dmin[j], MIN_PER_F_FILLS) for j in range(nf)]),
         {"units": "m", "long_name": f"95% interval ({method})"})
     ds["Dmin_over_d"] = ("f", dmin / d, {"units": "1"})
     ds["fit_status"] = ("f", np.array(status, dtype=object))
@@ -545,6 +548,8 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
     ds.attrs.update({"equation": "Q = C (1 - alpha1 exp(-D/alpha2)) D^(5/2)",
                      "dmin_line_status": line["status"], "grain_diameter": d,
                      "interval_method": method, "bootstrap_draws": draws,
+                     "interval_min_fills_per_f": MIN_PER_F_FILLS,
+                     "interval_min_fills_line": MIN_BOOTSTRAP_FILLS,
                      "bootstrap_fills": fills,
                      "dmin_line": "weighted straight line through Dmin(f) for f > 0",
                      **{k: v for k, v in flow.attrs.items() if k.startswith("regime_")}})

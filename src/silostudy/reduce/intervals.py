@@ -311,10 +311,13 @@ def percentile_interval(samples, centre: float) -> tuple[float, float, float]:
     return float(lo), float(hi), float(max(centre - lo, hi - centre))
 
 
-#: the fills a t-scaled bootstrap interval of the Eq. (1) fits needs (below: no interval): with
-#: 3-5 fills their worst coverage was 84-88% on synthetic studies of the measured scatter, from
-#: 6 fills up 90-99% (benchmarks/fit_coverage.json)
+#: the fills a t-scaled bootstrap interval of the Eq. (1) fits needs (below: no interval), on
+#: synthetic studies of the measured scatter (benchmarks/fit_coverage.json, 3000 ensembles):
+#: the line through Dmin(f), Dmin(0) and claim 4's trends from 6 fills (3-5 fills covered
+#: 82-88% at worst); the per-f parameters C, alpha1, alpha2 and Dmin(f) from 8 (6 fills left the
+#: per-f Dmin at the lowest f, fed by the intermittent smallest orifice, at 91.5-91.8%)
 MIN_BOOTSTRAP_FILLS = 6
+MIN_PER_F_FILLS = 8
 
 
 def t_scaled_percentile_interval(samples, centre: float, n: int,
