@@ -1,5 +1,5 @@
 """Coverage of the Eq. (1) fit intervals (silostudy.reduce.fits), on synthetic studies with a known
-answer: >= 1000 ensembles each of 3, 4, 6, 8 and 10 fills.
+answer: 3000 ensembles (by default) each of 3, 4, 6, 8 and 10 fills.
 
     python benchmarks/fit_coverage.py [--ensembles 3000] [--draws 400] [--fills 3 4 6 8 10]
                                       [--design reproduce dense dense-cv3] [--procedures ...]
