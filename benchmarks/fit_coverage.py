@@ -59,6 +59,7 @@ import json
 import math
 import platform
 import subprocess
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -319,6 +320,14 @@ def pooled(result: dict, design: str, fills: int, key: str, procedure: str = "af
     return sum(r["coverage"][procedure][key] * r["ensembles"] for r in runs) / n, n
 
 
+def _provenance(section: dict) -> str:
+    """'Run <start> to <end> UTC on commit <c>: `<command>`; ...' of a result file's section."""
+    commands = section.get("commands", [section["command"]] if "command" in section else [])
+    dirty = " (with uncommitted changes)" if section.get("dirty") else ""
+    return (f"Run {section.get('started', '?')} to {section.get('finished', '?')}, commit "
+            f"{section.get('commit', '?')}{dirty}: " + "; ".join(f"`{c}`" for c in commands) + ".")
+
+
 def summary_markdown(result: dict) -> str:
     """The docs' table of a result file: per number of fills, the range of coverage (%) over
     the grids and quantities of the earlier method ("before") and of the code's ("after"),
@@ -343,21 +352,27 @@ def summary_markdown(result: dict) -> str:
                      f"{span(rows, 'after', lambda k: k in PER_F)} | "
                      f"{span(rows, 'after', lambda k: k in CONSERVATIVE)} | {given} |")
     checks = []
-    for r in result.get("precise", {}).get("results", []):
+    precise = result.get("precise", {})
+    for r in precise.get("results", []):
         lowest = min((k for k in r["coverage"]["after"] if not k.startswith(CONSERVATIVE)),
                      key=lambda k: r["coverage"]["after"][k])
         c, n = pooled(result, r["design"], r["fills"], lowest)
-        checks.append(f"{lowest} on {r['design']} with {r['fills']} fills {100 * c:.1f}% "
-                      f"(+-{196 * math.sqrt(c * (1 - c) / n):.1f}, {n} studies)")
+        own = r["coverage"]["after"][lowest]
+        checks.append(f"{lowest} on {r['design']} with {r['fills']} fills {100 * own:.1f}% "
+                      f"(+-{196 * math.sqrt(own * (1 - own) / r['ensembles']):.1f}; pooled "
+                      f"with the sweep {100 * c:.1f}% +-{196 * math.sqrt(c * (1 - c) / n):.1f})")
     if checks:
-        lines += ["", "The lowest coverage of each case nearest 92%, pooled with independent "
-                  "studies (seed 1, 10000 more): " + "; ".join(checks) + "."]
+        sizes = sorted({r["ensembles"] for r in precise["results"]})
+        seeds = sorted({r.get("seed", 0) for r in precise["results"]})
+        lines += ["", f"Independent studies of the cases nearest 92% ({'/'.join(map(str, sizes))} "
+                  f"each, seed {'/'.join(map(str, seeds))}), the lowest coverage of each: "
+                  + "; ".join(checks) + f". {_provenance(precise)}"]
+
     grids = sorted({r["design"] for r in result["results"]})
     ens = sorted({r["ensembles"] for r in result["results"]})
-    lines += ["", f"Grids {', '.join(grids)}; {'/'.join(map(str, ens))} synthetic studies per "
-              f"grid and number of fills, {result['results'][0]['draws']} draws; "
-              f"{result.get('started', '')} to {result.get('finished', '')}, commit "
-              f"{result['commit']}, `{result.get('command', 'python benchmarks/fit_coverage.py')}`."]
+    lines += ["", f"Grids {', '.join(grids)}; {'/'.join(map(str, ens))} synthetic studies "
+              f"per grid and number of fills, {result['results'][0]['draws']} draws. "
+              f"{_provenance(result)}"]
     return "\n".join(lines)
 
 
@@ -371,6 +386,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0,
                     help="the synthetic studies' seed (another seed: independent studies)")
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--section", default="results", choices=["results", "precise"],
+                    help="the part of --out this run writes: the sweep, or independent "
+                         "studies of chosen cases (another --seed) that pin them down")
     ap.add_argument("--summary-of", type=Path, metavar="JSON",
                     help="print the docs' summary table of a result file and stop")
     args = ap.parse_args()
@@ -379,11 +397,22 @@ def main() -> None:
         return
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
-    # a stopped sweep resumes: the (design, fills) already in --out are kept, not rerun
-    done = json.loads(args.out.read_text()) if args.out and args.out.exists() else {}
+    # uncommitted changes to anything but the result file itself
+    exclude = [f":(exclude){args.out}"] if args.out else []
+    dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
+                                 "."] + exclude, capture_output=True, text=True).stdout.strip())
+    command = " ".join(["python", "benchmarks/fit_coverage.py"] + sys.argv[1:])
+    # the file's sections: "results" (the sweep, at the top level) and "precise" (independent
+    # studies of chosen cases); a run writes its own section and keeps the others
+    whole = json.loads(args.out.read_text()) if args.out and args.out.exists() else {}
+    done = whole if args.section == "results" else whole.get(args.section, {})
+    # a stopped sweep resumes: the (design, fills) already in the section are kept, not rerun
     results = [r for r in done.get("results", [])
                if r["ensembles"] == args.ensembles and r["draws"] == args.draws
                and r.get("seed", 0) == args.seed and set(args.procedures) <= set(r["coverage"])]
+    kept = [r for r in done.get("results", []) if r not in results]
+    commands = [c for c in done.get("commands", [done["command"]] if "command" in done else [])
+                if c != command] + [command]
     started = done.get("started", time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     for design in args.design:
         for fills in args.fills:
@@ -394,15 +423,15 @@ def main() -> None:
             print(f"{design}, {fills} fills: {r['seconds_per_ensemble']} s an ensemble", flush=True)
             results.append(r)
             if args.out:      # after every (design, fills), atomically
+                section = {**{k: v for k, v in done.items() if k != "command"},
+                           "commit": commit, "dirty": dirty,
+                           "machine": platform.processor() or platform.machine(),
+                           "started": started,
+                           "finished": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                           "commands": commands, "results": kept + results}
+                out = section if args.section == "results" else {**whole, args.section: section}
                 tmp = args.out.with_suffix(".tmp")
-                tmp.write_text(json.dumps({
-                    "commit": commit, "machine": platform.processor() or platform.machine(),
-                    "started": started,
-                    "finished": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-                    "command": "python benchmarks/fit_coverage.py " + " ".join(
-                        f"--{k} {' '.join(map(str, v)) if isinstance(v, list) else v}"
-                        for k, v in vars(args).items() if k not in ("out", "procedures")),
-                    "results": results}, indent=1) + "\n")
+                tmp.write_text(json.dumps(out, indent=1) + "\n")
                 tmp.replace(args.out)
     print(table(results, tuple(args.procedures)))
 
