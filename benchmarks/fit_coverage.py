@@ -24,8 +24,8 @@ least-squares slope of the true alpha1 over the fitted f) and alpha2 (0). An int
 NaN (no draws fitted) counts as a miss. The procedures (PROCEDURES) pair fit weights with an
 interval method, all on the same draws of each study:
 
-- weights "cells": 1 / sigma of each cell from its own fills (what fits_table used before issue
-  42); "noise model": fits.noise_model_sigma, a power law of the between-fill sd in Q shared by
+- weights "cells": 1 / sigma of each cell from its own fills (what fits_table used before the
+  noise model); "noise model": fits.noise_model_sigma, a power law of the between-fill sd in Q shared by
   all cells (what it uses now); "noise model, prior dof 4" pools each cell's own variance in;
 - percentile: the 2.5-97.5% range of the refits ("before" = cells + percentile);
 - t-scaled percentile: the percentile range's distances from the value times
@@ -42,14 +42,15 @@ interval method, all on the same draws of each study:
 - BC t-scaled: bias-corrected percentiles (z0 from the share of refits below the value, no
   acceleration), their distances t-scaled.
 
-A studentized bootstrap (each draw's t = (refit - value) / its fit-covariance standard error,
-the draw's own noise model re-fitted) was tried by hand on the 4-size grid with 6 fills: its
-Dmin intervals were wider and covered less (79-85%): with 4 sizes and 3 parameters the
-covariance's standard error is too noisy a pivot. Re-fitting the noise model in every draw
-changed no coverage by more than the sweep's scatter.
+Not among the procedures, so without figures in the result file: a studentized bootstrap
+(each draw's t = (refit - value) / its fit-covariance standard error, the draw's own noise model
+re-fitted), whose Dmin intervals on the 4-size grid came out wider and yet covered less (with 4
+sizes and 3 parameters the covariance's standard error is too noisy a pivot), and the noise
+model re-fitted in every draw, which moved no coverage beyond the sweep's scatter.
 
-The sweep writes a JSON file (benchmarks/fit_coverage.json is the committed run) and prints a
-table: coverage per procedure and quantity (for the per-f quantities the lowest and highest over
+The sweep writes a JSON file (benchmarks/fit_coverage.json is the committed run: the sweep at
+the top level, and with --section precise independent studies of the cases nearest 92%) and
+prints a table: coverage per procedure and quantity (for the per-f quantities the lowest and highest over
 the f > 0), the median width of "after" relative to "before", and the time.
 """
 from __future__ import annotations
@@ -305,8 +306,9 @@ def table(results: list[dict], procedures=tuple(PROCEDURES)) -> str:
     return "\n".join([head, "|" + "---|" * (len(procedures) + 4)] + rows)
 
 
-#: over-covers (98-100% in the sweeps): alpha1 = exp(Dmin / alpha2) has a heavy upper tail,
-#: which the percentiles stretch; conservative, so shown apart
+#: over-covers (up to 99.2% with 6-10 fills, above 98% on the 7-size grid of the measured
+#: scatter): alpha1 = exp(Dmin / alpha2) has a heavy upper tail, which the percentiles
+#: stretch; conservative, so shown apart
 CONSERVATIVE = ("alpha1_slope",)
 
 

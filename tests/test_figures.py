@@ -137,6 +137,34 @@ def test_fill_mean_regrids_and_keeps_only_the_times_every_fill_has():
                                rtol=1e-12)
 
 
+def test_fill_mean_weights_a_velocity_by_the_fills_volume_fraction():
+    """A velocity is P / rho of each fill: its mean over fills is sum(phi V) / sum(phi), so a
+    fill with no grains at a node (phi = 0, V = 0) leaves the other's velocity there, and a
+    fill twice as dense counts twice; where no fill has grains the plain mean (0) stays. The
+    volume fraction itself is a plain mean."""
+    a, b = cg_fields(0.3, 1), cg_fields(0.3, 2)
+    a["volume_fraction"][:] = 0.5
+    b["volume_fraction"][:] = 0.25
+    b["volume_fraction"][:, 0, 0] = 0.0            # fill 2 empty at the first node
+    b["velocity_z"][:, 0, 0] = 0.0
+    a["volume_fraction"][:, 1, 1] = 0.0            # no grains at all at another node
+    b["volume_fraction"][:, 1, 1] = 0.0
+    a["velocity_z"][:, 1, 1] = 0.0
+    b["velocity_z"][:, 1, 1] = 0.0
+    m = fields.fill_mean([a, b], ["velocity_z", "volume_fraction"])
+    assert set(m.data_vars) == {"velocity_z", "volume_fraction"}
+    va, vb = a.velocity_z.values, b.velocity_z.values
+    want = (0.5 * va + 0.25 * vb) / 0.75
+    want[:, 0, 0] = va[:, 0, 0]
+    want[:, 1, 1] = 0.0
+    np.testing.assert_allclose(m.velocity_z.values, want, rtol=1e-12)
+    np.testing.assert_allclose(m.volume_fraction.values[:, 0, 0], 0.25, rtol=1e-12)
+    # without the volume fraction among the fills' variables: the plain mean
+    plain = fields.fill_mean([a.drop_vars("volume_fraction"), b.drop_vars("volume_fraction")],
+                             ["velocity_z"])
+    np.testing.assert_allclose(plain.velocity_z.values, 0.5 * (va + vb), rtol=1e-12)
+
+
 def test_a_map_time_not_in_every_fill_is_left_out_and_the_figure_says_so(tmp_path, monkeypatch):
     figures = captured(monkeypatch)
     runs = [cg_fields(0.3, 1, times=(0.5, 1.0, 1.5)), cg_fields(0.3, 2, times=(0.5, 1.0)),

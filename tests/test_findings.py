@@ -97,8 +97,8 @@ def test_the_table_gives_each_claims_own_interval_not_one_made_symmetric():
 
 
 def test_fewer_than_six_fills_give_the_fit_claims_no_interval():
-    """Claims 4 and 5 rest on the Eq. (1) fits' bootstrap, whose intervals under-cover with 3-5
-    fills (benchmarks/fit_coverage.json): 5 fills give them no interval and no verdict, even
+    """Claims 4 and 5 rest on the Eq. (1) fits' bootstrap, whose intervals under-cover with 3 and
+    4 fills (benchmarks/fit_coverage.json): 5 fills give them no interval and no verdict, even
     for the strong Dmin fall claim 5's test resolves with 6."""
     v, table = verdicts(study(5, small_rise=0.0, grain_mass=2.7e-6))
     t = table.set_index(claim="claim")

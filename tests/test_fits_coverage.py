@@ -72,8 +72,9 @@ def coverage(design, fills, ensembles, draws, weights="noise model", seed=42):
     return out
 
 
-#: over-covers (98-100% in every sweep of the 7-size grid): alpha1 = exp(Dmin / alpha2) has a
-#: heavy upper tail, which the percentiles stretch; conservative, so only its lower bound holds
+#: over-covers (up to 99.2% with 6-10 fills, above 98% on the 7-size grid of the measured
+#: scatter): alpha1 = exp(Dmin / alpha2) has a heavy upper tail, which the percentiles
+#: stretch; conservative, so only its lower bound holds
 CONSERVATIVE = set(fit_coverage.CONSERVATIVE)
 
 
@@ -105,9 +106,9 @@ def test_the_earlier_method_fails_this_check():
 
 
 def test_fewer_than_six_fills_give_no_fit_interval():
-    """Below MIN_BOOTSTRAP_FILLS (6) the t-scaled interval is NaN: with 3-5 fills the worst
-    coverage was 84-88% (every interval at 3 and 4 fills on config/reproduce.yaml's 4-size grid,
-    the per-f Dmin on the 7-size one: benchmarks/fit_coverage.json), whatever the method."""
+    """Below MIN_BOOTSTRAP_FILLS (6) the t-scaled interval is NaN: with 3 and 4 fills the worst
+    coverage was 82-88% (the per-f Dmin on config/reproduce.yaml's 4-size grid) and 85-91% (the
+    line and trends; benchmarks/fit_coverage.json)."""
     assert MIN_BOOTSTRAP_FILLS == 6
     samples = np.random.default_rng(0).normal(size=400)
     assert np.isnan(t_scaled_percentile_interval(samples, 0.0, 5)).all()
@@ -133,12 +134,9 @@ def test_the_committed_sweep_shows_the_method_and_what_it_reaches():
     """benchmarks/fit_coverage.json: >= 3000 ensembles of 3, 4, 6, 8 and 10 fills on three
     grids. Every interval the code gives (given()) covers its truth in 92-98% (alpha1's slope
     92-99.5%: CONSERVATIVE), up to the estimate's Monte Carlo error (mc_band); the earlier
-    procedure ("before") covered below 95%, and below "after" everywhere; the per-f Dmin with 6
-    fills, which gets no interval, falls short of 92% beyond that error (why MIN_PER_F_FILLS is
-    8)."""
+    procedure ("before") covered below 95%, and below "after" everywhere."""
     result = json.loads((ROOT / "benchmarks/fit_coverage.json").read_text())
     seen = set()
-    short_at_6 = []
     for r in result["results"]:
         E = r["ensembles"]
         assert E >= 3000 and r["draws"] == DRAWS
@@ -149,32 +147,29 @@ def test_the_committed_sweep_shows_the_method_and_what_it_reaches():
         bad = {k: v for k, v in after.items() if given(k, r["fills"]) and not mc_band(
             v, E, 0.92, 0.995 if k.split("@")[0] in CONSERVATIVE else 0.98)}
         assert not bad, (r["design"], r["fills"], bad)
-        if r["fills"] == 6:      # pooled with the independent checks where there are some
-            short_at_6 += [(r["design"], k) for k in after if k.startswith("Dmin@")
-                           and fit_coverage.pooled(result, r["design"], 6, k)[0] < 0.92]
-    assert short_at_6
     assert {(g, n) for g in ("reproduce", "dense", "dense-cv3") for n in (3, 4, 6, 8, 10)} <= seen
 
 
 def test_the_cases_nearest_92_percent_were_pinned_down():
-    """The independent checks of the result file ("precise": 10000 more studies of each case
-    whose coverage came nearest 92%): pooled with the sweep, every interval the code gives
-    still covers >= 92% as a point estimate (the Dmin line's slope with 10 fills at 3%
-    scatter: 91.8% in the sweep alone), and the per-f Dmin with 6 fills stays below 92% on the
-    7-size grid, where it gets no interval."""
+    """The independent studies of the result file ("precise": 10000 studies, another seed, of
+    the cases whose coverage came nearest 92% in the sweep, and of 8 fills on the grids where
+    6 fell short): on their own (the sweep's figures were picked for being low), every
+    interval the code gives covers 92-98% as a point estimate (claim 4's alpha1 slope
+    92-99.5%), and the per-f Dmin with 6 fills covers below 92% on the 7-size grid: why
+    MIN_PER_F_FILLS is 8."""
     result = json.loads((ROOT / "benchmarks/fit_coverage.json").read_text())
     checks = result["precise"]["results"]
-    assert {(r["design"], r["fills"]) for r in checks} == {("dense", 6), ("reproduce", 6),
-                                                            ("dense-cv3", 10)}
+    assert {(r["design"], r["fills"]) for r in checks} == {
+        ("dense", 6), ("dense", 8), ("reproduce", 6), ("reproduce", 8), ("dense-cv3", 10)}
+    assert not result["precise"]["dirty"]
     for r in checks:
         assert r["ensembles"] >= 10000 and r["seed"] != 0 and r["draws"] == DRAWS
-        for k in r["coverage"]["after"]:
-            c, n = fit_coverage.pooled(result, r["design"], r["fills"], k)
-            assert n >= 13000
+        for k, c in r["coverage"]["after"].items():
             if given(k, r["fills"]):
                 assert 0.92 <= c <= (0.995 if k.split("@")[0] in CONSERVATIVE else 0.98), (
                     r["design"], r["fills"], k, c)
-    assert fit_coverage.pooled(result, "dense", 6, "Dmin@0.3Hz")[0] < 0.92
+    (dense6,) = [r for r in checks if (r["design"], r["fills"]) == ("dense", 6)]
+    assert min(v for k, v in dense6["coverage"]["after"].items() if k.startswith("Dmin@")) < 0.92
 
 
 def test_the_monte_carlo_band():
@@ -233,3 +228,40 @@ def test_fits_table_gives_the_procedures_intervals(fills):
     text = "\n".join(fits_markdown(table, fit_coverage.d))
     assert ("per-f intervals need 8 fills (6 here)" in text) == (fills < MIN_PER_F_FILLS)
     assert ("(no interval)" in text) == (fills < MIN_PER_F_FILLS)
+
+
+def test_an_unbalanced_study_rests_its_intervals_on_its_fewest_fills():
+    """A Stein plan that gave the sizes from 4.8 d 8 fills but the small ones 6 (flowrate.nc's
+    n_runs): the per-f intervals at f > 0, whose fits use the small sizes, rest on 6 fills and
+    so get none; the line's rest on 6 (its t-factor that of 6 fills, not 8)."""
+    t = fit_coverage.truth("dense")
+    q_run, _ = fit_coverage.synthetic_studies("dense", 8, 1, np.random.default_rng(3))
+    q = q_run[0]
+    small = t["D"] < 4.8 * fit_coverage.d
+    q[small, :, 6:] = np.nan                    # fills 7 and 8 not run for the small sizes
+    runs = np.where(small[:, None], 6.0, 8.0) * np.ones(q.shape[:2])
+    dims = ("D", "f", "replicate")
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(q, axis=-1)
+    flow = xr.Dataset({"Q_run": (dims, q), "Q": (("D", "f"), mean),
+                       "Q_ci95": (("D", "f"), np.full(q.shape[:2], 0.01)),
+                       "n_runs": (("D", "f"), runs)},
+                      coords={"D": t["D"], "f": t["f"], "replicate": np.arange(1, 9)},
+                      attrs={"grain_diameter": fit_coverage.d})
+    table = fits_table(flow, draws=200, seed=5)
+    assert table.attrs["bootstrap_fills"] == 8
+    pos = t["f"] > 0
+    assert list(table.interval_fills.values[pos]) == [6, 6, 6]
+    assert table.attrs["interval_fills_line"] == 6
+    assert np.isnan(table.Dmin_interval.values[pos]).all()
+    assert np.isnan(table.C_interval.values[pos]).all()
+    idx = bootstrap_indices(8, 200, 5)[None]
+    _point, boot, _jack, _status = bootstrap_over_fills(t["D"], t["f"], q[None],
+                                                        noise_model_sigma(q[None]), 200, idx)
+    want = t_scaled_percentile_interval(boot["Dmin_slope"][0], float(table.Dmin_slope), 6)
+    np.testing.assert_allclose(table.Dmin_slope_interval.values, want, rtol=1e-7)
+    as_if_8 = t_scaled_percentile_interval(boot["Dmin_slope"][0], float(table.Dmin_slope), 8)
+    assert np.diff(want)[0] > 1.05 * np.diff(as_if_8)[0]
+    text = "\n".join(fits_markdown(table, fit_coverage.d))
+    assert "per-f intervals need 8 fills (6 here)" in text

@@ -45,20 +45,38 @@ def _common_nodes(group: list[xr.Dataset], dim: str) -> np.ndarray:
     return x[(x >= lo - tol) & (x <= hi + tol)]
 
 
+#: the volume fraction that weights each velocity's mean over fills (fill_mean)
+VELOCITY_WEIGHT = {"velocity": "volume_fraction", "speed": "volume_fraction",
+                   "orifice_velocity": "orifice_volume_fraction"}
+
+
+def _velocity_weight(name: str) -> str | None:
+    """The weight of a velocity variable in fill_mean (None: a plain mean)."""
+    for prefix, weight in VELOCITY_WEIGHT.items():
+        if name == prefix or name.startswith(prefix + "_"):
+            return weight
+    return None
+
+
 def fill_mean(group: list[xr.Dataset], variables: list[str]) -> xr.Dataset:
     """The mean over the fills in `group` (datasets of one (D, f)) of `variables`.
 
     The fills' (r, z) grids differ where their beds differ in height (cg_fields' z_max): each
     fill is then interpolated (linearly) onto the first fill's nodes inside the range all cover.
     Map times are matched to TIME_DECIMALS; only the times every fill has are kept. A node that
-    is NaN in some fills gets the mean of the others (xarray's skipna). The result's
-    attrs: the first fill's (less `seed`), `fills` (how many), `seeds`, `dropped_times` (s, the
-    times not in every fill) and `regridded` (1 where a fill was interpolated).
+    is NaN in some fills gets the mean of the others (xarray's skipna). A velocity (a
+    coarse-grained P / rho, VELOCITY_WEIGHT) is averaged weighted by the fills' volume fraction,
+    sum(phi V) / sum(phi), as the momentum and the density are averaged apart: a fill with no
+    grains at a node (V = 0 there) does not pull the mean towards rest. The result's attrs: the
+    first fill's (less `seed`), `fills` (how many), `seeds`, `dropped_times` (s, the times not
+    in every fill) and `regridded` (1 where a fill was interpolated).
     """
     if not group:
         raise ValueError("fill_mean needs at least one dataset")
     keep = [v for v in variables if all(v in d for d in group)]
-    parts = [d[keep] for d in group]
+    weights = {v: w for v, w in ((v, _velocity_weight(v)) for v in keep)
+               if w is not None and all(w in d for d in group)}
+    parts = [d[keep + sorted(set(weights.values()) - set(keep))] for d in group]
     dims = [dim for dim in ("r", "z") if any(dim in p.dims for p in parts)]
     nodes = {dim: _common_nodes(parts, dim) for dim in dims}
     regridded = False
@@ -82,7 +100,14 @@ def fill_mean(group: list[xr.Dataset], variables: list[str]) -> xr.Dataset:
         union = set.union(*(set(p.time.values.tolist()) for p in moved))
         dropped = sorted(union - every)
         moved = [p.sel(time=sorted(every)) for p in moved]
-    mean = xr.concat(moved, dim="fill", coords="minimal", compat="override").mean("fill")
+    stack = xr.concat(moved, dim="fill", coords="minimal", compat="override")
+    mean = stack.mean("fill")
+    for v, w in weights.items():
+        phi = stack[w].where(stack[v].notnull()).fillna(0.0)
+        total = phi.sum("fill")
+        weighted = (stack[v].fillna(0.0) * phi).sum("fill") / total.where(total > 0)
+        mean[v] = weighted.where(total > 0, mean[v])
+    mean = mean[keep]
     mean.attrs = {k: v for k, v in group[0].attrs.items() if k != "seed"}
     mean.attrs.update(fills=len(group), seeds=[int(d.attrs.get("seed", -1)) for d in group],
                       dropped_times=dropped, regridded=int(regridded))
@@ -146,7 +171,7 @@ def _map_grid(runs: list[xr.Dataset], variable: str, path, title: str, cbar: str
     D = rows[0].attrs["orifice_diameter"]
     lines = [f"{title}, D = {D * 1e3:g} mm",
              "each row: the mean over the fills of that f"
-             + (" (of |V|, V_r and V_z)" if streamlines else "")]
+             + (" (velocities weighted by phi)" if _velocity_weight(variable) else "")]
     dropped = [f"{_label(d)}: t = {', '.join(f'{t:.2f}' for t in d.attrs['dropped_times'])} s"
                for d in rows if d.attrs["dropped_times"]]
     if dropped:

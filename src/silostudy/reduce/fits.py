@@ -14,9 +14,12 @@ everything refitted; the 95% interval is the draws' 2.5-97.5% percentile range w
 distances from the value scaled by sqrt(n / (n - 1)) t(0.975, n - 1) / 1.96 for n fills
 (intervals.t_scaled_percentile_interval; method `bootstrap over replicates, t-scaled
 percentiles`): the bare percentiles are too narrow with few fills. The Dmin line, Dmin(0) and
-claim 4's trends get such an interval from 6 fills (intervals.MIN_BOOTSTRAP_FILLS: 3-5 fills
-covered 82-88% at worst), C, alpha1, alpha2 and Dmin at each f from 8 (MIN_PER_F_FILLS: with 6
-the per-f Dmin at the lowest f covered 91.5-91.8%). The point fits and every draw are weighted
+claim 4's trends get such an interval from 6 fills (intervals.MIN_BOOTSTRAP_FILLS: with 3 and
+4 they covered 85-91% at worst; 5 was not swept), C, alpha1, alpha2 and Dmin at each f from 8
+(MIN_PER_F_FILLS: with 6 the per-f Dmin at the lowest f covered 91.6-92.0%, a point estimate
+below 92% on the 7-size grid). An interval at f rests on the fewest fills run among the sizes
+fitted there (fills_by_f; the line's on the fewest over f > 0): a plan that gives the large
+orifices more fills does not lend them to the small ones. The point fits and every draw are weighted
 by a noise model shared by all cells (noise_model_sigma: the between-fill sd a power law of Q):
 weights 1 / sigma from each cell's own few fills made the bootstrap too narrow again (a cell
 whose fills happen to agree gets a large weight and a small spread in the draws alike).
@@ -442,6 +445,22 @@ def fills_of(flow: xr.Dataset) -> int:
         axis=(0, 1)).sum())
 
 
+def fills_by_f(flow: xr.Dataset) -> np.ndarray:
+    """(f,) the fills an interval at each f rests on: the fewest run (`n_runs`) among the sizes
+    with a flow rate there, as a fit at that f uses them; fills_of() where flowrate.nc has no
+    n_runs or no size flows. A Stein plan that gives the large orifices more fills than the
+    small ones must not lend the small ones its count."""
+    every = fills_of(flow)
+    if "n_runs" not in flow:
+        return np.full(flow.sizes["f"], every)
+    runs = flow.n_runs.transpose("D", "f").values
+    flowing = np.isfinite(flow.Q.transpose("D", "f").values)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fewest = np.nanmin(np.where(flowing, runs, np.nan), axis=0)
+    return np.where(np.isfinite(fewest), np.minimum(fewest, every), every).astype(int)
+
+
 def _draws(flow: xr.Dataset, draws: int, seed: int):
     """(draws, D, f) bootstrap samples of the cell means, and the method name."""
     q_run = flow.Q_run.transpose("D", "f", "replicate").values
@@ -499,9 +518,12 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
                             "bound": ("bound", ["low", "high"])})
     units = {"C": "kg s-1 m-5/2", "alpha1": "1", "alpha2": "m"}
 
-    def interval(samples, centre, min_fills=MIN_BOOTSTRAP_FILLS):
+    n_f = fills_by_f(flow)                     # per f: the fewest fills of its fitted sizes
+    n_line = int(n_f[pos].min()) if pos.any() else fills
+
+    def interval(samples, centre, n=n_line, min_fills=MIN_BOOTSTRAP_FILLS):
         if method == BOOTSTRAP:
-            return list(t_scaled_percentile_interval(samples, centre, fills, min_fills))
+            return list(t_scaled_percentile_interval(samples, centre, n, min_fills))
         lo, hi, _ = percentile_interval(samples, centre)
         return [lo, hi]
 
@@ -510,7 +532,8 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
         ds[f"{name}_stderr"] = ("f", np.array([r["stderr"][k] for r in fits]),
                                 {"units": units[name], "long_name": "from the fit covariance"})
         ds[f"{name}_interval"] = (("f", "bound"), np.array(
-            [interval(boot[name][:, j], params[j, k], MIN_PER_F_FILLS) for j in range(nf)]),
+            [interval(boot[name][:, j], params[j, k], n_f[j], MIN_PER_F_FILLS)
+             for j in range(nf)]),
             {"units": units[name], "long_name": f"95% interval ({method})"})
     ds["covariance"] = (("f", "param", "param2"), np.array([r["cov"] for r in fits]),
                         {"units": "1", "long_name": "covariance of (C, alpha1, alpha2) from the "
@@ -519,9 +542,11 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
     ds["Dmin"] = ("f", dmin, {"units": "m", "long_name": "alpha2 ln alpha1"})
     ds["Dmin_stderr"] = ("f", dmin_err, {"units": "m", "long_name": "from the fit covariance"})
     ds["Dmin_interval"] = (("f", "bound"), np.array(
-        [interval(boot["Dmin"][:, j], dmin[j], MIN_PER_F_FILLS) for j in range(nf)]),
+        [interval(boot["Dmin"][:, j], dmin[j], n_f[j], MIN_PER_F_FILLS) for j in range(nf)]),
         {"units": "m", "long_name": f"95% interval ({method})"})
     ds["Dmin_over_d"] = ("f", dmin / d, {"units": "1"})
+    ds["interval_fills"] = ("f", n_f, {"units": "1", "long_name": "fills the intervals at this f "
+                                       "rest on: the fewest run among its flowing sizes"})
     ds["fit_status"] = ("f", np.array(status, dtype=object))
     ds["bootstrap_failed_fraction"] = ("f", np.mean(~np.isfinite(boot["Dmin"]), axis=0)
                                        if draws else np.full(nf, np.nan),
@@ -550,6 +575,7 @@ def fits_table(flow: xr.Dataset, draws: int = 400, seed: int = 0) -> xr.Dataset:
                      "interval_method": method, "bootstrap_draws": draws,
                      "interval_min_fills_per_f": MIN_PER_F_FILLS,
                      "interval_min_fills_line": MIN_BOOTSTRAP_FILLS,
+                     "interval_fills_line": n_line,
                      "bootstrap_fills": fills,
                      "dmin_line": "weighted straight line through Dmin(f) for f > 0",
                      **{k: v for k, v in flow.attrs.items() if k.startswith("regime_")}})

@@ -312,10 +312,11 @@ def percentile_interval(samples, centre: float) -> tuple[float, float, float]:
 
 
 #: the fills a t-scaled bootstrap interval of the Eq. (1) fits needs (below: no interval), on
-#: synthetic studies of the measured scatter (benchmarks/fit_coverage.json, 3000 ensembles):
-#: the line through Dmin(f), Dmin(0) and claim 4's trends from 6 fills (3-5 fills covered
-#: 82-88% at worst); the per-f parameters C, alpha1, alpha2 and Dmin(f) from 8 (6 fills left the
-#: per-f Dmin at the lowest f, fed by the intermittent smallest orifice, at 91.5-91.8%)
+#: synthetic studies of the measured scatter (benchmarks/fit_coverage.json): the line through
+#: Dmin(f), Dmin(0) and claim 4's trends from 6 fills (with 3 and 4 they covered 85-91% at
+#: worst; 5 was not swept); the per-f parameters C, alpha1, alpha2 and Dmin(f) from 8 (with 6
+#: the per-f Dmin at the lowest f, fed by the intermittent smallest orifice, covered 91.6% on
+#: the 7-size grid in 10000 independent studies: a point estimate below 92%)
 MIN_BOOTSTRAP_FILLS = 6
 MIN_PER_F_FILLS = 8
 

@@ -82,7 +82,9 @@ def fits_markdown(fits: xr.Dataset, d: float) -> list[str]:
     verdict = bounds_resolution(lo, hi)   # (a bootstrap's interval is not even about the value)
     lo0, hi0 = (float(x) for x in fits.Dmin_at_f0_interval.values)
     per_f = fits.attrs.get("interval_min_fills_per_f")
-    fills = fits.attrs.get("bootstrap_fills")
+    fills = (int(fits.interval_fills.values[np.isfinite(fits.Dmin.values)].min())
+             if "interval_fills" in fits and np.isfinite(fits.Dmin.values).any()
+             else fits.attrs.get("bootstrap_fills"))
     method = fits.attrs.get("interval_method", "")
     need = (f" The per-f intervals need {per_f} fills ({fills} here), the line's "
             f"{fits.attrs.get('interval_min_fills_line')}: fewer under-cover "
