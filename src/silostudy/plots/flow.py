@@ -5,7 +5,7 @@ import numpy as np
 import xarray as xr
 
 from ..reduce.findings import CLOG_MAJORITY
-from ..reduce.fits import BOOTSTRAP, eq1
+from ..reduce.fits import eq1, per_f_fills_short
 from .style import diameter_colour, note, plt, save
 
 
@@ -75,11 +75,9 @@ def fig3_flow_rate_vs_diameter(flow: xr.Dataset, fits: xr.Dataset, path,
         err = np.abs(np.stack([dmin - bounds[:, 0], bounds[:, 1] - dmin]))
         ins.errorbar(fits.f[ok], dmin, yerr=np.where(np.isfinite(err), err, 0.0), fmt="s", ms=3,
                      capsize=2, color="k")
-        need = fits.attrs.get("interval_min_fills_per_f")
-        if (fits.attrs.get("interval_method") == BOOTSTRAP and need and "interval_fills" in fits
-                and (fits.interval_fills.values[ok] < need).any()):
-            # the per-f intervals need more fills than the line's
-            ins.text(0.98, 0.95, f"no bars below {need} fills", transform=ins.transAxes,
+        short = per_f_fills_short(fits)    # the per-f intervals need more fills than the line's
+        if short:
+            ins.text(0.98, 0.95, f"no bars below {short[0]} fills", transform=ins.transAxes,
                      ha="right", va="top", fontsize=6)
         if np.isfinite(float(fits.Dmin_at_f0)):
             ff = np.linspace(0, float(fits.f.max()), 20)

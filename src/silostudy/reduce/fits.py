@@ -461,6 +461,19 @@ def fills_by_f(flow: xr.Dataset) -> np.ndarray:
     return np.where(np.isfinite(fewest), np.minimum(fewest, every), every).astype(int)
 
 
+def per_f_fills_short(fits: xr.Dataset) -> tuple[int, int] | None:
+    """(fills the per-f intervals need, the fewest a fitted f had) where a bootstrap over fills
+    withheld them for too few fills (MIN_PER_F_FILLS), else None; from fits.nc's attributes and
+    `interval_fills` (older files: `bootstrap_fills`)."""
+    need = fits.attrs.get("interval_min_fills_per_f")
+    if fits.attrs.get("interval_method") != BOOTSTRAP or not need:
+        return None
+    fitted = np.isfinite(fits.Dmin.values)
+    have = (fits.interval_fills.values[fitted].min() if "interval_fills" in fits and fitted.any()
+            else fits.attrs.get("bootstrap_fills"))
+    return (int(need), int(have)) if have is not None and int(have) < int(need) else None
+
+
 def _draws(flow: xr.Dataset, draws: int, seed: int):
     """(draws, D, f) bootstrap samples of the cell means, and the method name."""
     q_run = flow.Q_run.transpose("D", "f", "replicate").values

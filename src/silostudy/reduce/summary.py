@@ -14,7 +14,7 @@ import numpy as np
 import xarray as xr
 
 from .findings import CLOG_MAJORITY, PAPER_DMIN0
-from .fits import BOOTSTRAP
+from .fits import per_f_fills_short
 from .intervals import bounds_resolution
 
 
@@ -81,15 +81,11 @@ def fits_markdown(fits: xr.Dataset, d: float) -> list[str]:
     lo, hi = (float(x) for x in fits.Dmin_slope_interval.values)
     verdict = bounds_resolution(lo, hi)   # (a bootstrap's interval is not even about the value)
     lo0, hi0 = (float(x) for x in fits.Dmin_at_f0_interval.values)
-    per_f = fits.attrs.get("interval_min_fills_per_f")
-    fills = (int(fits.interval_fills.values[np.isfinite(fits.Dmin.values)].min())
-             if "interval_fills" in fits and np.isfinite(fits.Dmin.values).any()
-             else fits.attrs.get("bootstrap_fills"))
     method = fits.attrs.get("interval_method", "")
-    need = (f" The per-f intervals need {per_f} fills ({fills} here), the line's "
+    short = per_f_fills_short(fits)
+    need = (f" The per-f intervals need {short[0]} fills ({short[1]} here), the line's "
             f"{fits.attrs.get('interval_min_fills_line')}: fewer under-cover "
-            f"(benchmarks/fit_coverage.json)." if method == BOOTSTRAP and per_f
-            and fills is not None and int(fills) < int(per_f) else "")
+            f"(benchmarks/fit_coverage.json)." if short else "")
     d0 = significant_text(float(fits.Dmin_at_f0), lo0, hi0, 1 / d)
     lines += ["", f"Intervals: 95%, {method}.{need} Dmin(f) line over the fitted f > 0: slope "
               f"{significant_text(slope, lo, hi, 1 / d)} d/Hz ({verdict}); Dmin(0) = {d0} d "
